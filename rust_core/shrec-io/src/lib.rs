@@ -1,0 +1,4 @@
+//! Volume and mesh files for shrec.
+//!
+//! - [`nrrd`]: NRRD scalar and gradient volumes (reader and writer).
+//! - [`mesh`]: PLY, OBJ, OFF and STL meshes.

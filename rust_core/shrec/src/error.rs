@@ -1,0 +1,42 @@
+//! The one error type of the algorithm crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong inside the algorithm. Messages name the
+/// offending value so a host can show them as they are.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Error {
+    #[error("grid has {value} vertices along {axis}; at least 2 are needed")]
+    GridTooThin { axis: char, value: usize },
+    #[error("spacing along {axis} is {value}; it must be a positive finite number")]
+    BadSpacing { axis: char, value: f64 },
+    #[error("origin along {axis} is {value}; it must be finite")]
+    BadOrigin { axis: char, value: f64 },
+    #[error("grid dimensions {dims:?} overflow the addressable number of vertices")]
+    DimsOverflow { dims: [usize; 3] },
+    #[error("{what} has {got} values, expected {expected} (one per grid vertex)")]
+    WrongLength {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    #[error("scalar value at vertex ({i}, {j}, {k}) is {value}; every scalar must be finite")]
+    NonFiniteScalar {
+        i: usize,
+        j: usize,
+        k: usize,
+        value: f32,
+    },
+    #[error("isovalue {value} is not finite")]
+    NonFiniteIsovalue { value: f64 },
+    #[error("isovalue {value} is outside the data range [{min}, {max}]: the isosurface is empty")]
+    IsovalueOutOfRange { value: f64, min: f64, max: f64 },
+    #[error("the isosurface at isovalue {value} is empty (no active cube)")]
+    EmptySurface { value: f64 },
+    #[error("the mesh would have {count} vertices, more than 32-bit indices can address")]
+    TooManyVertices { count: usize },
+    #[error("cancelled")]
+    Cancelled,
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
