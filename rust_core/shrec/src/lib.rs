@@ -1,18 +1,27 @@
 //! Sharp isosurface extraction.
 //!
 //! The crate holds the SHREC algorithm and the baselines it is compared with
-//! (Marching Cubes, dual Marching Cubes). It does no file I/O and no printing;
-//! one entry point, [`extract`], turns a [`Volume`] (and optional
+//! (Marching Cubes, Manifold Dual Marching Cubes). It does no file I/O and no
+//! printing; one entry point, [`extract`], turns a [`Volume`] (and optional
 //! [`Gradients`]) into an [`Extraction`].
 
+pub mod cube;
+pub mod dual;
 pub mod error;
+pub mod extract;
 pub mod grid;
+pub mod marching_cubes;
 pub mod mesh;
+pub mod orientation;
 pub mod progress;
+pub mod scan;
+pub mod table;
 pub mod volume;
 
 pub use error::{Error, Result};
+pub use extract::{extract, Extraction, Method, Params, Stats};
 pub use grid::Grid;
 pub use mesh::{FeatureKind, Mesh};
+pub use orientation::Inside;
 pub use progress::{NoProgress, Progress};
 pub use volume::{Gradients, Volume, MISSING_GRADIENT_MAGNITUDE};

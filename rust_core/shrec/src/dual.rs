@@ -1,0 +1,277 @@
+//! Manifold Dual Marching Cubes (section 10): isosurface vertices inside
+//! cubes, one quadrilateral dual to each active grid edge, and their
+//! triangulation.
+//!
+//! The vertices of a cube are the cycles of its table entry (see
+//! [`crate::table`]). The manifold rule of section 10: when two cubes share an
+//! ambiguous facet and each has a single vertex, the mesh edge joining those
+//! two vertices would lie in four quadrilaterals, so both cubes switch to the
+//! complementary configuration (all labels flipped), which gives each of them
+//! two vertices.
+
+use crate::cube::{edge_corners, edge_id, facet_is_ambiguous};
+use crate::error::{Error, Result};
+use crate::grid::Grid;
+use crate::scan::{edge_crossing, CubeScan};
+use crate::table::{table, ConfigEntry};
+use crate::volume::Volume;
+use rayon::prelude::*;
+
+/// The isosurface vertices of the active cubes.
+#[derive(Debug, Clone)]
+pub struct DualVertices {
+    /// Per active cube: true when it uses the complementary configuration.
+    pub flipped: Vec<bool>,
+    /// Per active cube: id of its first isosurface vertex.
+    pub first_vertex: Vec<u32>,
+    /// Per isosurface vertex: index of its cube in the active list.
+    pub vertex_cube: Vec<u32>,
+}
+
+impl DualVertices {
+    /// Number the isosurface vertices of every active cube, applying the
+    /// manifold rule when `manifold_rule` is set.
+    pub fn new(grid: &Grid, scan: &CubeScan, manifold_rule: bool) -> Result<Self> {
+        let flipped: Vec<bool> = if manifold_rule {
+            scan.active
+                .par_iter()
+                .map(|&cube| needs_complement(grid, scan, cube))
+                .collect()
+        } else {
+            vec![false; scan.active.len()]
+        };
+        let mut first_vertex = Vec::with_capacity(scan.active.len());
+        let mut count = 0usize;
+        for (a, &cube) in scan.active.iter().enumerate() {
+            first_vertex.push(count as u32);
+            count += entry_for(scan.configs[cube], flipped[a]).num_vertices();
+            if count > u32::MAX as usize {
+                return Err(Error::TooManyVertices { count });
+            }
+        }
+        let mut vertex_cube = Vec::with_capacity(count);
+        for (a, &cube) in scan.active.iter().enumerate() {
+            let n = entry_for(scan.configs[cube], flipped[a]).num_vertices();
+            vertex_cube.extend(std::iter::repeat_n(a as u32, n));
+        }
+        Ok(Self {
+            flipped,
+            first_vertex,
+            vertex_cube,
+        })
+    }
+
+    pub fn num_vertices(&self) -> usize {
+        self.vertex_cube.len()
+    }
+
+    /// Table entry in effect for active cube `a`.
+    #[inline]
+    pub fn entry(&self, scan: &CubeScan, a: usize) -> &'static ConfigEntry {
+        entry_for(scan.configs[scan.active[a]], self.flipped[a])
+    }
+
+    /// The isosurface vertex of active cube `a` that edge `e` belongs to.
+    #[inline]
+    pub fn vertex(&self, scan: &CubeScan, a: usize, e: usize) -> Option<u32> {
+        self.entry(scan, a)
+            .edge_vertex(e)
+            .map(|v| self.first_vertex[a] + v as u32)
+    }
+
+    /// Centroid of the edge crossings of each isosurface vertex's own edges
+    /// (`c.centroid` of section 4 when the cube has one vertex).
+    pub fn centroids(&self, volume: &Volume, scan: &CubeScan, isovalue: f64) -> Vec<[f64; 3]> {
+        let grid = volume.grid();
+        let per_cube: Vec<Vec<[f64; 3]>> = (0..scan.active.len())
+            .into_par_iter()
+            .map(|a| {
+                let entry = self.entry(scan, a);
+                let cube = scan.active[a];
+                let mut sums = vec![[0.0f64; 4]; entry.num_vertices()];
+                for e in 0..12 {
+                    if let Some(v) = entry.edge_vertex(e) {
+                        let (va, vb) = cube_edge_vertices(grid, cube, e);
+                        let p = edge_crossing(grid, volume, va, vb, isovalue);
+                        for t in 0..3 {
+                            sums[v][t] += p[t];
+                        }
+                        sums[v][3] += 1.0;
+                    }
+                }
+                sums.iter()
+                    .map(|s| [s[0] / s[3], s[1] / s[3], s[2] / s[3]])
+                    .collect()
+            })
+            .collect();
+        per_cube.concat()
+    }
+}
+
+#[inline]
+fn entry_for(config: u8, flipped: bool) -> &'static ConfigEntry {
+    &table()[if flipped { !config } else { config } as usize]
+}
+
+/// Grid vertex ids of the two ends of local edge `e` of `cube`.
+#[inline]
+pub fn cube_edge_vertices(grid: &Grid, cube: usize, e: usize) -> (usize, usize) {
+    let [i, j, k] = grid.cube_coords(cube);
+    let base = grid.vertex_index(i, j, k);
+    let s = grid.vertex_strides();
+    let at = |c: usize| base + (c & 1) * s[0] + ((c >> 1) & 1) * s[1] + ((c >> 2) & 1) * s[2];
+    let (lo, hi) = edge_corners(e);
+    (at(lo), at(hi))
+}
+
+/// The manifold rule of section 10 for one cube.
+fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
+    let config = scan.configs[cube];
+    if table()[config as usize].num_vertices() != 1 {
+        return false;
+    }
+    let c = grid.cube_coords(cube);
+    let cd = grid.cube_dims();
+    (0..6).any(|f| {
+        if !facet_is_ambiguous(config, f) {
+            return false;
+        }
+        let (axis, side) = (f / 2, f & 1);
+        let mut n = c;
+        if side == 1 {
+            if n[axis] + 1 >= cd[axis] {
+                return false;
+            }
+            n[axis] += 1;
+        } else {
+            if n[axis] == 0 {
+                return false;
+            }
+            n[axis] -= 1;
+        }
+        let neighbour = scan.configs[grid.cube_index(n[0], n[1], n[2])];
+        table()[neighbour as usize].num_vertices() == 1
+    })
+}
+
+/// One quadrilateral per active grid edge that has four cubes around it,
+/// with vertices in counter-clockwise order seen from the positive side.
+/// Edges on the grid boundary have fewer cubes and give no quadrilateral.
+pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4]> {
+    let grid = volume.grid();
+    let values = volume.values();
+    let s = grid.vertex_strides();
+    let per_cube: Vec<Vec<[u32; 4]>> = (0..scan.active.len())
+        .into_par_iter()
+        .map(|a| {
+            let cube = scan.active[a];
+            let config = scan.configs[cube];
+            let c = grid.cube_coords(cube);
+            let mut out = Vec::new();
+            for axis in 0..3 {
+                // The edge from the cube's corner 0 along `axis`; every interior
+                // edge is corner-0 edge of exactly one cube.
+                if ((config ^ (config >> (1 << axis))) & 1) == 0 {
+                    continue;
+                }
+                let (b, cc) = (axis_after(axis, 1), axis_after(axis, 2));
+                if c[b] == 0 || c[cc] == 0 {
+                    continue;
+                }
+                let mut q = [0u32; 4];
+                let mut complete = true;
+                // Counter-clockwise about +axis in the (b, cc) plane.
+                for (slot, (db, dc)) in [(1, 1), (0, 1), (0, 0), (1, 0)].into_iter().enumerate() {
+                    let mut n = c;
+                    n[b] -= db;
+                    n[cc] -= dc;
+                    let ncube = grid.cube_index(n[0], n[1], n[2]);
+                    let corner = (db << b) | (dc << cc);
+                    let e = edge_id(axis, corner);
+                    match scan.active_index(ncube).and_then(|na| dv.vertex(scan, na, e)) {
+                        Some(v) => q[slot] = v,
+                        None => complete = false,
+                    }
+                }
+                if !complete {
+                    continue;
+                }
+                let v0 = grid.vertex_index(c[0], c[1], c[2]);
+                let lower_positive = values[v0] >= values[v0 + s[axis]];
+                if lower_positive {
+                    q.reverse();
+                }
+                out.push(q);
+            }
+            out
+        })
+        .collect();
+    per_cube.concat()
+}
+
+/// The axis `step` places after `axis` in the cyclic order x, y, z.
+#[inline]
+fn axis_after(axis: usize, step: usize) -> usize {
+    (axis + step) % 3
+}
+
+/// Triangulate polygons given as vertex quadruples, after vertices may have
+/// been identified by merging: repeated consecutive vertices are removed,
+/// polygons collapsed to a point, an edge or a pair of edges are dropped, and
+/// a quadrilateral is split along the diagonal that maximizes the smaller of
+/// its two triangles' minimum angles (algorithm notes, "Final vertex positions").
+pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool) -> Vec<[u32; 3]> {
+    let per_poly: Vec<Option<[[u32; 3]; 2]>> = polygons
+        .par_iter()
+        .map(|q| {
+            let mut v: Vec<u32> = Vec::with_capacity(4);
+            for &x in q {
+                if v.last() != Some(&x) {
+                    v.push(x);
+                }
+            }
+            while v.len() > 1 && v.first() == v.last() {
+                v.pop();
+            }
+            let tri = |a: u32, b: u32, c: u32| if reverse { [a, c, b] } else { [a, b, c] };
+            match v.len() {
+                3 => Some([tri(v[0], v[1], v[2]), [u32::MAX; 3]]),
+                4 if v[0] != v[2] && v[1] != v[3] => {
+                    let p = |i: usize| positions[v[i] as usize];
+                    let split02 = min_angle(p(0), p(1), p(2)).min(min_angle(p(0), p(2), p(3)));
+                    let split13 = min_angle(p(0), p(1), p(3)).min(min_angle(p(1), p(2), p(3)));
+                    Some(if split02 >= split13 {
+                        [tri(v[0], v[1], v[2]), tri(v[0], v[2], v[3])]
+                    } else {
+                        [tri(v[0], v[1], v[3]), tri(v[1], v[2], v[3])]
+                    })
+                }
+                _ => None,
+            }
+        })
+        .collect();
+    let mut out = Vec::with_capacity(polygons.len() * 2);
+    for t in per_poly.into_iter().flatten() {
+        out.push(t[0]);
+        if t[1][0] != u32::MAX {
+            out.push(t[1]);
+        }
+    }
+    out
+}
+
+/// Smallest interior angle (radians) of a triangle; 0 for a degenerate one.
+pub fn min_angle(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let angle = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
+        let u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+        let w = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
+        let nu = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let nw = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+        if nu == 0.0 || nw == 0.0 {
+            return 0.0;
+        }
+        let cos = (u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / (nu * nw);
+        cos.clamp(-1.0, 1.0).acos()
+    };
+    angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b))
+}

@@ -1,0 +1,239 @@
+//! The one entry point: parameters, method choice, validation and statistics.
+
+use crate::dual::{quads, triangulate, DualVertices};
+use crate::error::{Error, Result};
+use crate::marching_cubes::marching_cubes;
+use crate::mesh::Mesh;
+use crate::orientation::Inside;
+use crate::progress::Progress;
+use crate::scan::CubeScan;
+use crate::volume::{Gradients, Volume};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Which extractor to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Marching Cubes: vertices on grid edges.
+    Mc,
+    /// Manifold Dual Marching Cubes with vertices at the centroid of the
+    /// cube's edge crossings (section 10, no sharp-feature placement).
+    #[default]
+    DualMc,
+}
+
+impl Method {
+    pub const ALL: [Method; 2] = [Method::Mc, Method::DualMc];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mc => "mc",
+            Self::DualMc => "dualmc",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s))
+            .ok_or_else(|| {
+                let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+                format!("unknown method \"{s}\": expected one of {}", names.join(", "))
+            })
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Extraction parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Params {
+    pub isovalue: f64,
+    pub method: Method,
+    /// Which side is the solid; triangles face away from it.
+    pub inside: Inside,
+    /// The manifold rule of section 10 (complementary configurations for
+    /// cube pairs sharing an ambiguous facet). On by default.
+    pub manifold_rule: bool,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            isovalue: 0.0,
+            method: Method::default(),
+            inside: Inside::Auto,
+            manifold_rule: true,
+        }
+    }
+}
+
+/// Counts and timings of one extraction.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    pub method: Method,
+    /// The side that was taken as the solid (`Auto` resolved).
+    pub inside: Inside,
+    pub active_cubes: usize,
+    /// Cubes switched to their complementary configuration by the manifold rule.
+    pub complemented_cubes: usize,
+    pub vertices: usize,
+    pub triangles: usize,
+    /// Wall time of each stage in seconds, in the order they ran.
+    pub stage_seconds: Vec<(String, f64)>,
+    pub total_seconds: f64,
+}
+
+/// The mesh and what it took to make it.
+#[derive(Debug, Clone)]
+pub struct Extraction {
+    pub mesh: Mesh,
+    pub stats: Stats,
+}
+
+struct Stages<'a> {
+    progress: &'a mut dyn Progress,
+    stats: Stats,
+    last: Instant,
+    start: Instant,
+}
+
+impl Stages<'_> {
+    /// Close the stage that just ran and tell the host; stop when it asks to.
+    fn done(&mut self, stage: &str, fraction: f64) -> Result<()> {
+        let now = Instant::now();
+        self.stats
+            .stage_seconds
+            .push((stage.to_string(), (now - self.last).as_secs_f64()));
+        self.last = now;
+        if self.progress.report(stage, fraction) {
+            Ok(())
+        } else {
+            Err(Error::Cancelled)
+        }
+    }
+}
+
+/// Extract the isosurface of `volume` at `params.isovalue`.
+///
+/// Fails with a message naming the problem on non-finite scalars, an isovalue
+/// outside the data range, an empty surface, a gradient array of the wrong
+/// size, or when `progress` asks to stop.
+pub fn extract(
+    volume: &Volume,
+    gradients: Option<&Gradients>,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<Extraction> {
+    let start = Instant::now();
+    let iso = params.isovalue;
+    if !iso.is_finite() {
+        return Err(Error::NonFiniteIsovalue { value: iso });
+    }
+    if let Some(g) = gradients {
+        if g.values().len() != volume.grid().num_vertices() {
+            return Err(Error::WrongLength {
+                what: "gradient array",
+                got: g.values().len(),
+                expected: volume.grid().num_vertices(),
+            });
+        }
+    }
+    let (lo, hi) = volume.range()?;
+    if iso < f64::from(lo) || iso > f64::from(hi) {
+        return Err(Error::IsovalueOutOfRange {
+            value: iso,
+            min: f64::from(lo),
+            max: f64::from(hi),
+        });
+    }
+    let mut stages = Stages {
+        progress,
+        stats: Stats {
+            method: params.method,
+            ..Stats::default()
+        },
+        last: start,
+        start,
+    };
+    let inside = params.inside.resolve(volume, iso);
+    stages.stats.inside = inside;
+    // Table cycles face toward increasing values, which is outward when the
+    // solid lies below the isovalue.
+    let face_positive = inside != Inside::Above;
+
+    let scan = CubeScan::new(volume, iso);
+    if scan.active.is_empty() {
+        return Err(Error::EmptySurface { value: iso });
+    }
+    stages.stats.active_cubes = scan.active.len();
+    stages.done("active cubes", 0.3)?;
+
+    let mesh = match params.method {
+        Method::Mc => {
+            let mesh = marching_cubes(volume, &scan, iso, face_positive)?;
+            stages.done("marching cubes", 1.0)?;
+            mesh
+        }
+        Method::DualMc => {
+            let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
+            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
+            let positions = dv.centroids(volume, &scan, iso);
+            stages.done("vertex locations", 0.6)?;
+            let polys = quads(volume, &scan, &dv);
+            let triangles = triangulate(&polys, &positions, !face_positive);
+            stages.done("quadrilaterals", 1.0)?;
+            compact(positions, triangles)?
+        }
+    };
+    if mesh.triangles.is_empty() {
+        return Err(Error::EmptySurface { value: iso });
+    }
+    stages.stats.vertices = mesh.num_vertices();
+    stages.stats.triangles = mesh.num_triangles();
+    stages.stats.total_seconds = stages.start.elapsed().as_secs_f64();
+    Ok(Extraction {
+        mesh,
+        stats: stages.stats,
+    })
+}
+
+/// Keep only vertices used by some triangle (cubes whose quadrilaterals all
+/// lie on the grid boundary leave unused vertices), renumbering in order.
+fn compact(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Mesh> {
+    let mut new_id = vec![u32::MAX; positions.len()];
+    let mut out_pos = Vec::with_capacity(positions.len());
+    let mut out_tri = Vec::with_capacity(triangles.len());
+    for t in &triangles {
+        let mut nt = [0u32; 3];
+        for (slot, &v) in t.iter().enumerate() {
+            let id = &mut new_id[v as usize];
+            if *id == u32::MAX {
+                *id = out_pos.len() as u32;
+                let p = positions[v as usize];
+                out_pos.push([p[0] as f32, p[1] as f32, p[2] as f32]);
+            }
+            nt[slot] = *id;
+        }
+        out_tri.push(nt);
+    }
+    if out_pos.len() > u32::MAX as usize {
+        return Err(Error::TooManyVertices {
+            count: out_pos.len(),
+        });
+    }
+    Ok(Mesh {
+        positions: out_pos,
+        triangles: out_tri,
+        feature_kind: None,
+    })
+}
