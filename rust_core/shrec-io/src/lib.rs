@@ -2,3 +2,6 @@
 //!
 //! - [`nrrd`]: NRRD scalar and gradient volumes (reader and writer).
 //! - [`mesh`]: PLY, OBJ, OFF and STL meshes.
+
+pub mod mesh;
+pub mod nrrd;
