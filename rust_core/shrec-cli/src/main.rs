@@ -1,1 +1,60 @@
-fn main() {}
+//! The `shrec` command line: generate benchmark volumes, extract isosurfaces,
+//! evaluate meshes and run the benchmark suite.
+
+mod commands;
+mod progress;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "shrec",
+    version,
+    about = "Sharp isosurface extraction (SHREC) and its measuring instrument"
+)]
+struct Cli {
+    /// Worker threads (default: all cores).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Generate a benchmark volume with exact gradients and its ideal mesh.
+    Gen(commands::GenArgs),
+    /// Extract an isosurface from a NRRD volume.
+    Extract(commands::ExtractArgs),
+    /// Measure a mesh: validity, the sharp-edge degree test and, against an ideal mesh, angle distance.
+    Eval(commands::EvalArgs),
+    /// Run the benchmark suite and print its tables.
+    Suite(commands::SuiteArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("error: cannot start {n} threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    let result = match cli.command {
+        Command::Gen(a) => commands::gen(a),
+        Command::Extract(a) => commands::extract(a),
+        Command::Eval(a) => commands::eval(a),
+        Command::Suite(a) => commands::suite(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

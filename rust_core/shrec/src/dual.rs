@@ -188,7 +188,10 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
                     let ncube = grid.cube_index(n[0], n[1], n[2]);
                     let corner = (db << b) | (dc << cc);
                     let e = edge_id(axis, corner);
-                    match scan.active_index(ncube).and_then(|na| dv.vertex(scan, na, e)) {
+                    match scan
+                        .active_index(ncube)
+                        .and_then(|na| dv.vertex(scan, na, e))
+                    {
                         Some(v) => q[slot] = v,
                         None => complete = false,
                     }

@@ -181,9 +181,15 @@ mod tests {
     #[test]
     fn rejects_bad_geometry_with_named_values() {
         let e = Grid::new([4, 1, 4], [1.0; 3], [0.0; 3]).unwrap_err();
-        assert_eq!(e.to_string(), "grid has 1 vertices along y; at least 2 are needed");
+        assert_eq!(
+            e.to_string(),
+            "grid has 1 vertices along y; at least 2 are needed"
+        );
         let e = Grid::new([4, 4, 4], [1.0, 1.0, 0.0], [0.0; 3]).unwrap_err();
-        assert_eq!(e.to_string(), "spacing along z is 0; it must be a positive finite number");
+        assert_eq!(
+            e.to_string(),
+            "spacing along z is 0; it must be a positive finite number"
+        );
         let e = Grid::new([usize::MAX / 2, 4, 4], [1.0; 3], [0.0; 3]).unwrap_err();
         assert!(matches!(e, Error::DimsOverflow { .. }));
     }

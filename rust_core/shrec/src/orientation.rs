@@ -28,7 +28,9 @@ impl std::str::FromStr for Inside {
             "auto" => Ok(Self::Auto),
             "below" => Ok(Self::Below),
             "above" => Ok(Self::Above),
-            _ => Err(format!("unknown inside side \"{s}\": expected auto, below or above")),
+            _ => Err(format!(
+                "unknown inside side \"{s}\": expected auto, below or above"
+            )),
         }
     }
 }
@@ -99,8 +101,10 @@ mod tests {
         for k in 0..9 {
             for j in 0..9 {
                 for i in 0..9 {
-                    let d = (((i as f32 - 4.0).powi(2) + (j as f32 - 4.0).powi(2) + (k as f32 - 4.0).powi(2)))
-                        .sqrt();
+                    let d = ((i as f32 - 4.0).powi(2)
+                        + (j as f32 - 4.0).powi(2)
+                        + (k as f32 - 4.0).powi(2))
+                    .sqrt();
                     v.push(if bright_inside { 10.0 - d } else { d });
                 }
             }

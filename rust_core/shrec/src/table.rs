@@ -71,9 +71,7 @@ impl ConfigEntry {
 /// The table, computed once.
 pub fn table() -> &'static [ConfigEntry; 256] {
     static TABLE: OnceLock<[ConfigEntry; 256]> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        std::array::from_fn(|config| build_entry(config as u8))
-    })
+    TABLE.get_or_init(|| std::array::from_fn(|config| build_entry(config as u8)))
 }
 
 /// Entry for one configuration: the facet walk described in the module docs.
@@ -177,8 +175,16 @@ fn triangulate_cycle(cycle: &[u8]) -> Vec<[u8; 3]> {
                 if !allowed(i, k) || !allowed(k, j) {
                     continue;
                 }
-                let left = if k == i + 1 { f64::INFINITY } else { best[i][k] };
-                let right = if j == k + 1 { f64::INFINITY } else { best[k][j] };
+                let left = if k == i + 1 {
+                    f64::INFINITY
+                } else {
+                    best[i][k]
+                };
+                let right = if j == k + 1 {
+                    f64::INFINITY
+                } else {
+                    best[k][j]
+                };
                 let here = crate::dual::min_angle(p(i), p(k), p(j));
                 let score = left.min(right).min(here);
                 if score > best[i][j] {
@@ -195,7 +201,10 @@ fn triangulate_cycle(cycle: &[u8]) -> Vec<[u8; 3]> {
             continue;
         }
         let k = choice[i][j];
-        assert!(k != usize::MAX, "cycle {cycle:?} has no facet-safe triangulation");
+        assert!(
+            k != usize::MAX,
+            "cycle {cycle:?} has no facet-safe triangulation"
+        );
         out.push([cycle[i], cycle[k], cycle[j]]);
         stack.push((i, k));
         stack.push((k, j));

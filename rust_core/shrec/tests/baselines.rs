@@ -37,7 +37,11 @@ fn noise(seed: u64, n: usize) -> Volume {
                 s ^= s >> 7;
                 s ^= s << 17;
                 let r = (s >> 11) as f64 / (1u64 << 53) as f64;
-                v.push(if g.is_boundary_vertex(i, j, k) { 1.0 } else { r as f32 });
+                v.push(if g.is_boundary_vertex(i, j, k) {
+                    1.0
+                } else {
+                    r as f32
+                });
             }
         }
     }
@@ -51,7 +55,9 @@ fn run(volume: &Volume, iso: f64, method: Method, inside: Inside) -> Mesh {
         inside,
         ..Params::default()
     };
-    extract(volume, None, &params, &mut NoProgress).unwrap().mesh
+    extract(volume, None, &params, &mut NoProgress)
+        .unwrap()
+        .mesh
 }
 
 /// (edges used once, edges used more than twice, edges whose two faces agree in direction)
@@ -98,7 +104,11 @@ fn normal(mesh: &Mesh, t: [u32; 3]) -> [f64; 3] {
     let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
 }
 
 #[test]
@@ -113,7 +123,10 @@ fn sphere_is_a_closed_outward_sphere() {
             let n = normal(&mesh, t);
             let p = mesh.positions[t[0] as usize].map(f64::from);
             let r = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-            assert!(n[0] * r[0] + n[1] * r[1] + n[2] * r[2] > 0.0, "{method}: inward triangle");
+            assert!(
+                n[0] * r[0] + n[1] * r[1] + n[2] * r[2] > 0.0,
+                "{method}: inward triangle"
+            );
         }
         for p in &mesh.positions {
             let d = ((p[0] as f64 - c[0]).powi(2)
@@ -170,7 +183,11 @@ fn noise_gives_closed_oriented_manifold_meshes() {
             let mc = run(&vol, iso, Method::Mc, Inside::Below);
             assert_eq!(edge_report(&mc), (0, 0, 0), "mc seed {seed} iso {iso}");
             let dual = run(&vol, iso, Method::DualMc, Inside::Below);
-            assert_eq!(edge_report(&dual), (0, 0, 0), "dualmc seed {seed} iso {iso}");
+            assert_eq!(
+                edge_report(&dual),
+                (0, 0, 0),
+                "dualmc seed {seed} iso {iso}"
+            );
         }
     }
 }
@@ -191,14 +208,23 @@ fn manifold_rule_removes_four_way_edges() {
         let mesh = extract(&vol, None, &params, &mut NoProgress).unwrap().mesh;
         found_without += edge_report(&mesh).1;
     }
-    assert!(found_without > 0, "the noise volumes never exercise the rule");
+    assert!(
+        found_without > 0,
+        "the noise volumes never exercise the rule"
+    );
 }
 
 #[test]
 fn same_mesh_whatever_the_thread_count() {
     let vol = noise(3, 20);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     for method in Method::ALL {
         let a = one.install(|| run(&vol, 0.5, method, Inside::Below));
         let b = two.install(|| run(&vol, 0.5, method, Inside::Below));
@@ -238,6 +264,14 @@ fn bad_input_gives_named_errors() {
     assert_eq!(at(f64::NAN).to_string(), "isovalue NaN is not finite");
 
     let mut cancel = |_: &str, _: f64| false;
-    let e = extract(&sphere(), None, &Params { isovalue: 7.3, ..Params::default() }, &mut cancel);
+    let e = extract(
+        &sphere(),
+        None,
+        &Params {
+            isovalue: 7.3,
+            ..Params::default()
+        },
+        &mut cancel,
+    );
     assert_eq!(e.unwrap_err(), Error::Cancelled);
 }

@@ -1,0 +1,397 @@
+//! The subcommands. Each returns a message for the user on failure.
+
+use crate::progress::{bar, StageBar};
+use clap::Args;
+use shrec::{Inside, Method, Params};
+use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
+use shrec_eval::metrics::{evaluate, EvalOptions, Report};
+use shrec_eval::suite::{
+    format_table, run_suite, summarize, GradientSource, RunRecord, SuiteConfig,
+};
+use shrec_io::mesh::{read_mesh, write_mesh, MeshFormat};
+use shrec_io::nrrd::{
+    read_gradient_volume, read_scalar_volume, write_gradient_volume, write_scalar_volume, Encoding,
+    WriteOptions,
+};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub type CmdResult = Result<(), String>;
+
+/// The NRRD key under which `shrec gen` records the isovalue.
+pub const ISOVALUE_KEY: &str = "shrec_isovalue";
+const FAMILY_KEY: &str = "shrec_family";
+
+#[derive(Debug, Args)]
+pub struct GenArgs {
+    /// twocubes, flange, cone or cannon.
+    pub family: Family,
+    /// Seed of the random orientation and placement.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Grid spacing along x, y, z; the grid is resampled so the object keeps its size.
+    #[arg(long, num_args = 3, value_names = ["X", "Y", "Z"], default_values_t = [1.0, 1.0, 1.0])]
+    pub spacing: Vec<f64>,
+    /// Output scalar volume (NRRD).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write the exact gradients (NRRD, sizes 3 X Y Z).
+    #[arg(long)]
+    pub grad_out: Option<PathBuf>,
+    /// Also write the ideal mesh of the level set (PLY, OBJ, OFF or STL by extension).
+    #[arg(long)]
+    pub ideal_out: Option<PathBuf>,
+    /// Compress the volumes with gzip.
+    #[arg(long)]
+    pub gzip: bool,
+}
+
+pub fn gen(a: GenArgs) -> CmdResult {
+    let spacing = [a.spacing[0], a.spacing[1], a.spacing[2]];
+    let t = Instant::now();
+    let g =
+        generate(a.family, a.seed, spacing).map_err(|e| format!("generating {}: {e}", a.family))?;
+    let grid = *g.volume.grid();
+    let opts = WriteOptions {
+        encoding: if a.gzip {
+            Encoding::Gzip
+        } else {
+            Encoding::Raw
+        },
+        key_values: vec![
+            (ISOVALUE_KEY.into(), format!("{}", g.isovalue)),
+            (FAMILY_KEY.into(), a.family.name().into()),
+            ("shrec_seed".into(), a.seed.to_string()),
+        ],
+    };
+    write_scalar_volume(&a.output, &g.volume, &opts)
+        .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
+    if let Some(p) = &a.grad_out {
+        write_gradient_volume(p, &grid, &g.gradients, &opts)
+            .map_err(|e| format!("writing {}: {e}", p.display()))?;
+    }
+    if let Some(p) = &a.ideal_out {
+        let ideal = g
+            .instance
+            .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
+        let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
+        write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
+        println!(
+            "ideal mesh: {} vertices, {} triangles -> {}",
+            ideal.num_vertices(),
+            ideal.num_triangles(),
+            p.display()
+        );
+    }
+    let d = grid.dims();
+    println!(
+        "{} seed {}: {} x {} x {} vertices, spacing {} {} {} -> {} ({:.2} s)",
+        a.family,
+        a.seed,
+        d[0],
+        d[1],
+        d[2],
+        spacing[0],
+        spacing[1],
+        spacing[2],
+        a.output.display(),
+        t.elapsed().as_secs_f64()
+    );
+    println!("isovalue: {}", g.isovalue);
+    Ok(())
+}
+
+#[derive(Debug, Args)]
+pub struct ExtractArgs {
+    /// Input scalar volume (NRRD, attached or detached header).
+    pub volume: PathBuf,
+    /// Isovalue; defaults to the value `shrec gen` recorded in the file.
+    #[arg(long)]
+    pub iso: Option<f64>,
+    /// Gradient volume (NRRD, sizes 3 X Y Z) on the same grid.
+    #[arg(long)]
+    pub grad: Option<PathBuf>,
+    /// mc (Marching Cubes) or dualmc (Manifold Dual Marching Cubes).
+    #[arg(long, default_value = "dualmc")]
+    pub method: Method,
+    /// Which side is the solid: auto (the side touching the grid boundary less), below or above.
+    #[arg(long, default_value = "auto")]
+    pub inside: Inside,
+    /// Output mesh; format by extension (.ply binary, .obj, .off, .stl).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Write PLY as ascii instead of binary.
+    #[arg(long)]
+    pub ascii: bool,
+    /// Write the extraction statistics as JSON to this file.
+    #[arg(long)]
+    pub stats_json: Option<PathBuf>,
+    /// Turn off the manifold rule of dual Marching Cubes (for comparison only).
+    #[arg(long, hide = true)]
+    pub no_manifold_rule: bool,
+}
+
+fn read_volume(path: &Path) -> Result<shrec_io::nrrd::ScalarFile, String> {
+    read_scalar_volume(path).map_err(|e| format!("reading {}: {e}", path.display()))
+}
+
+fn recorded_isovalue(file: &shrec_io::nrrd::ScalarFile) -> Option<f64> {
+    file.key_values
+        .iter()
+        .find(|(k, _)| k == ISOVALUE_KEY)
+        .and_then(|(_, v)| v.trim().parse().ok())
+}
+
+pub fn extract(a: ExtractArgs) -> CmdResult {
+    let file = read_volume(&a.volume)?;
+    let iso = match a.iso.or_else(|| recorded_isovalue(&file)) {
+        Some(v) => v,
+        None => {
+            return Err(format!(
+                "no --iso given and {} records no {ISOVALUE_KEY} value",
+                a.volume.display()
+            ))
+        }
+    };
+    let grid = *file.volume.grid();
+    let gradients = match &a.grad {
+        Some(p) => {
+            let g = read_gradient_volume(p).map_err(|e| format!("reading {}: {e}", p.display()))?;
+            if g.grid.dims() != grid.dims() {
+                return Err(format!(
+                    "gradient volume {} has {:?} vertices but the scalar volume has {:?}",
+                    p.display(),
+                    g.grid.dims(),
+                    grid.dims()
+                ));
+            }
+            Some(g.gradients)
+        }
+        None => None,
+    };
+    let params = Params {
+        isovalue: iso,
+        method: a.method,
+        inside: a.inside,
+        manifold_rule: !a.no_manifold_rule,
+    };
+    let pb = bar(1000, "extracting");
+    let mut sink = StageBar(pb.clone());
+    let result = shrec::extract(&file.volume, gradients.as_ref(), &params, &mut sink);
+    pb.finish_and_clear();
+    let extraction = result.map_err(|e| format!("extracting {}: {e}", a.volume.display()))?;
+    let format = match MeshFormat::from_path(&a.output).map_err(|e| e.to_string())? {
+        MeshFormat::Ply { .. } => MeshFormat::Ply { ascii: a.ascii },
+        f => f,
+    };
+    write_mesh(&a.output, &extraction.mesh, format)
+        .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
+    let s = &extraction.stats;
+    println!(
+        "{}: isovalue {iso}, {} active cubes, {} vertices, {} triangles, solid {} the isovalue, {:.3} s -> {}",
+        s.method,
+        s.active_cubes,
+        s.vertices,
+        s.triangles,
+        s.inside,
+        s.total_seconds,
+        a.output.display()
+    );
+    if let Some(p) = &a.stats_json {
+        let json = serde_json::to_string_pretty(s).map_err(|e| e.to_string())?;
+        std::fs::write(p, json + "\n").map_err(|e| format!("writing {}: {e}", p.display()))?;
+    }
+    Ok(())
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The mesh to measure (PLY, OBJ or OFF).
+    pub mesh: PathBuf,
+    /// The ideal mesh to measure angle distance and Hausdorff distance against.
+    #[arg(long)]
+    pub ideal: Option<PathBuf>,
+    /// The volume the mesh came from: its grid box sets the rescale to the unit cube, and a
+    /// family recorded by `shrec gen` sets the expected number of corners.
+    #[arg(long)]
+    pub volume: Option<PathBuf>,
+    /// Expected number of vertices of degree other than 2 in the sharp-edge graph (20 for TwoCubes).
+    #[arg(long)]
+    pub corners: Option<usize>,
+    /// Epsilon of the extended neighbourhood, in the frame rescaled to the unit cube.
+    #[arg(long, default_value_t = 0.01)]
+    pub eps: f64,
+    /// Mesh edges with a dihedral angle below this (degrees) are sharp.
+    #[arg(long, default_value_t = 140.0)]
+    pub dihedral: f64,
+    /// Print one run object of the benchmark JSON instead of a report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn eval(a: EvalArgs) -> CmdResult {
+    let mesh = read_mesh(&a.mesh).map_err(|e| format!("reading {}: {e}", a.mesh.display()))?;
+    let ideal = match &a.ideal {
+        Some(p) => Some(read_mesh(p).map_err(|e| format!("reading {}: {e}", p.display()))?),
+        None => None,
+    };
+    let mut record = RunRecord::default();
+    let mut opts = EvalOptions {
+        eps: a.eps,
+        sharp_dihedral_deg: a.dihedral,
+        ..EvalOptions::default()
+    };
+    let mut corners = a.corners;
+    if let Some(p) = &a.volume {
+        let file = read_volume(p)?;
+        let grid = file.volume.grid();
+        opts.bounds = Some(grid.bounds());
+        let s = grid.spacing();
+        opts.cube_size = s[0].min(s[1]).min(s[2]);
+        record.dims = Some(grid.dims());
+        record.spacing = Some(s);
+        record.isovalue = recorded_isovalue(&file);
+        if let Some((_, f)) = file.key_values.iter().find(|(k, _)| k == FAMILY_KEY) {
+            if let Ok(family) = f.parse::<Family>() {
+                record.family = Some(family);
+                corners = corners.or(Some(family.expected_corners()));
+            }
+        }
+    }
+    opts.expected_corners = Some(corners.unwrap_or(0));
+    let t = Instant::now();
+    let report = evaluate(&mesh, ideal.as_ref(), &opts);
+    record.eval_seconds = Some(t.elapsed().as_secs_f64());
+    if a.json {
+        record.metrics = Some(report);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?
+        );
+    } else {
+        print_report(&a.mesh, &report, opts.expected_corners.unwrap_or(0));
+    }
+    Ok(())
+}
+
+fn print_report(path: &Path, r: &Report, corners: usize) {
+    println!(
+        "{}: {} vertices, {} triangles",
+        path.display(),
+        r.vertices,
+        r.triangles
+    );
+    println!(
+        "  degree test: {} sharp-graph vertices of degree != 2 (expected {corners}), degree errors {}",
+        r.sharp_vertices_degree_not_2, r.degree_errors
+    );
+    if let (Some(o), Some(u)) = (
+        r.angle_distance_oriented_deg,
+        r.angle_distance_unoriented_deg,
+    ) {
+        println!("  angle distance: {o:.2} deg oriented, {u:.2} deg unoriented");
+        println!(
+            "  triangles over 30/40/50/90 deg: {}/{}/{}/{}",
+            r.triangles_over_30_deg.unwrap_or(0),
+            r.triangles_over_40_deg.unwrap_or(0),
+            r.triangles_over_50_deg.unwrap_or(0),
+            r.triangles_over_90_deg.unwrap_or(0)
+        );
+    }
+    if let (Some(h), Some(rms)) = (r.hausdorff_cubes, r.rms_cubes) {
+        println!("  distance to ideal: Hausdorff {h:.3} cubes, RMS {rms:.3} cubes");
+    }
+    println!(
+        "  validity: {} non-manifold edges, {} non-manifold vertices, {} boundary edges, {} orientation errors, {} degenerate, {} invalid",
+        r.non_manifold_edges, r.non_manifold_vertices, r.boundary_edges, r.orientation_errors, r.degenerate_triangles, r.invalid_triangles
+    );
+    println!(
+        "  min angle {:.2} deg; {} triangles under 1 deg, {} under 4 deg",
+        r.min_angle_deg, r.triangles_under_1_deg, r.triangles_under_4_deg
+    );
+}
+
+#[derive(Debug, Args)]
+pub struct SuiteArgs {
+    /// 3 volumes per family at spacing 1,1,1 and 1,1,2.5, one timing each (the default).
+    #[arg(long, conflicts_with = "full")]
+    pub quick: bool,
+    /// The SHREC paper's counts: 34 TwoCubes, 39 Flange, 14 Cone, 15 Cannon, isotropic and anisotropic.
+    #[arg(long)]
+    pub full: bool,
+    /// Comma-separated methods (mc, dualmc).
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Option<Vec<Method>>,
+    /// Comma-separated gradient sources (exact).
+    #[arg(long, value_delimiter = ',')]
+    pub gradients: Option<Vec<GradientSource>>,
+    /// Comma-separated families (default: all four).
+    #[arg(long, value_delimiter = ',')]
+    pub families: Option<Vec<Family>>,
+    /// Volumes per family (seeds 1..=N), overriding --quick/--full.
+    #[arg(long)]
+    pub seeds: Option<usize>,
+    /// Run only the isotropic spacing 1, 1, 1.
+    #[arg(long)]
+    pub isotropic_only: bool,
+    /// Extractions per run for the median time.
+    #[arg(long)]
+    pub repeats: Option<usize>,
+    /// Write the results as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+pub fn suite(a: SuiteArgs) -> CmdResult {
+    let mut config = if a.full {
+        SuiteConfig::full()
+    } else {
+        SuiteConfig::quick()
+    };
+    if let Some(m) = a.methods {
+        config.methods = m;
+    }
+    if let Some(g) = a.gradients {
+        config.gradients = g;
+    }
+    if let Some(f) = a.families {
+        config.families = f;
+    }
+    if let Some(n) = a.seeds {
+        config.seeds_per_family = Some(n);
+    }
+    if a.isotropic_only {
+        config.spacings.retain(|&s| s == [1.0; 3]);
+    }
+    if let Some(r) = a.repeats {
+        config.repeats = r.max(1);
+    }
+    let t = Instant::now();
+    let pb = bar(config.num_runs() as u64, "suite");
+    let report = run_suite(&config, |r| {
+        pb.inc(1);
+        if let Some(e) = &r.error {
+            pb.suspend(|| {
+                eprintln!(
+                    "run failed: {} seed {} {}: {e}",
+                    r.family.map(|f| f.name()).unwrap_or("?"),
+                    r.seed.unwrap_or(0),
+                    r.method.as_deref().unwrap_or("?")
+                )
+            });
+        }
+    });
+    pb.finish_and_clear();
+    print!("{}", format_table(&summarize(&report), report.threads));
+    println!(
+        "{} runs in {:.1} s",
+        report.runs.len(),
+        t.elapsed().as_secs_f64()
+    );
+    if let Some(p) = &a.json {
+        let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        std::fs::write(p, json + "\n").map_err(|e| format!("writing {}: {e}", p.display()))?;
+        println!("results -> {}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! End to end through the `shrec` binary: gen, extract, eval, and the errors a user sees.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shrec(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shrec"))
+        .args(args)
+        .output()
+        .expect("the shrec binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = shrec(args);
+    assert!(
+        out.status.success(),
+        "shrec {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn err(args: &[&str]) -> String {
+    let out = shrec(args);
+    assert!(!out.status.success(), "shrec {args:?} should fail");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+fn p(dir: &Path, name: &str) -> String {
+    dir.join(name).to_str().unwrap().to_string()
+}
+
+#[test]
+fn gen_extract_eval_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "cone.nrrd");
+    let grad = p(dir.path(), "cone-grad.nrrd");
+    let ideal = p(dir.path(), "cone-ideal.ply");
+    let stdout = ok(&[
+        "gen",
+        "cone",
+        "--seed",
+        "2",
+        "-o",
+        &vol,
+        "--grad-out",
+        &grad,
+        "--ideal-out",
+        &ideal,
+    ]);
+    assert!(stdout.contains("isovalue: 10.2"), "{stdout}");
+
+    for method in ["mc", "dualmc"] {
+        let mesh = p(dir.path(), &format!("cone-{method}.ply"));
+        let stats = p(dir.path(), &format!("cone-{method}.json"));
+        // No --iso: the value recorded by gen is used.
+        let stdout = ok(&[
+            "extract",
+            &vol,
+            "--grad",
+            &grad,
+            "--method",
+            method,
+            "-o",
+            &mesh,
+            "--stats-json",
+            &stats,
+        ]);
+        assert!(stdout.contains("isovalue 10.2"), "{stdout}");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        assert_eq!(s["method"], method);
+        assert_eq!(s["inside"], "below");
+        assert!(s["triangles"].as_u64().unwrap() > 5000);
+
+        let json = ok(&["eval", &mesh, "--ideal", &ideal, "--volume", &vol, "--json"]);
+        let r: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert_eq!(r["family"], "cone");
+        assert_eq!(r["dims"], serde_json::json!([100, 100, 100]));
+        assert_eq!(r["triangles"], s["triangles"]);
+        assert_eq!(r["boundary_edges"], 0);
+        assert_eq!(r["non_manifold_edges"], 0);
+        assert_eq!(r["orientation_errors"], 0);
+        // Smooth baselines cannot make the 60 degree rim a clean chain of edges.
+        assert!(r["degree_errors"].as_u64().unwrap() > 0);
+        assert!(r["angle_distance_oriented_deg"].as_f64().unwrap() > 0.0);
+        assert!(r["error"].is_null());
+    }
+
+    // The ideal mesh is its own perfect reconstruction.
+    let json = ok(&[
+        "eval", &ideal, "--ideal", &ideal, "--volume", &vol, "--json",
+    ]);
+    let r: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(r["degree_errors"], 0);
+    assert!(r["angle_distance_oriented_deg"].as_f64().unwrap() < 1e-6);
+}
+
+#[test]
+fn user_errors_are_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = p(dir.path(), "missing.nrrd");
+    let e = err(&[
+        "extract",
+        &missing,
+        "--iso",
+        "1",
+        "-o",
+        &p(dir.path(), "x.ply"),
+    ]);
+    assert!(
+        e.starts_with("error: reading ") && e.contains("missing.nrrd"),
+        "{e}"
+    );
+
+    let vol = p(dir.path(), "cannon.nrrd");
+    ok(&["gen", "cannon", "-o", &vol]);
+    let e = err(&[
+        "extract",
+        &vol,
+        "--iso",
+        "1000",
+        "-o",
+        &p(dir.path(), "x.ply"),
+    ]);
+    assert!(e.contains("isovalue 1000 is outside the data range"), "{e}");
+    let e = err(&["extract", &vol, "-o", &p(dir.path(), "x.xyz")]);
+    assert!(e.contains("xyz"), "{e}");
+    let e = err(&["gen", "sphere", "-o", &vol]);
+    assert!(e.contains("sphere"), "{e}");
+    let e = err(&["suite", "--gradients", "reliable", "--seeds", "1"]);
+    assert!(e.contains("not available"), "{e}");
+}

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs what the tests need and runs every test of the project.
+# Exits non-zero when any test fails. Used by .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq build-essential pkg-config >/dev/null
+fi
+[ -f "$HOME/.cargo/env" ] && . "$HOME/.cargo/env"
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy -q --workspace --all-targets -- -D warnings
+echo "== cargo test"
+cargo test --workspace 2>&1 | tee target/cargo-test.log
+status=${PIPESTATUS[0]}
+[ "$status" = 0 ] || exit "$status"
+# One line over all test binaries, in the plain form CI reads.
+awk '/^test result:/ { p += $4; f += $6; i += $8 } END { printf "cargo total: %d passed, %d failed, %d skipped\n", p, f, i }' target/cargo-test.log
