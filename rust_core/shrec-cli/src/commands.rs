@@ -1,6 +1,6 @@
 //! The subcommands. Each returns a message for the user on failure.
 
-use crate::progress::{bar, StageBar};
+use crate::progress::{bar, spinner, StageBar};
 use clap::Args;
 use shrec::{Inside, Method, Params};
 use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
@@ -260,7 +260,9 @@ pub fn eval(a: EvalArgs) -> CmdResult {
     }
     opts.expected_corners = Some(corners.unwrap_or(0));
     let t = Instant::now();
+    let pb = spinner("evaluating");
     let report = evaluate(&mesh, ideal.as_ref(), &opts);
+    pb.finish_and_clear();
     record.eval_seconds = Some(t.elapsed().as_secs_f64());
     if a.json {
         record.metrics = Some(report);

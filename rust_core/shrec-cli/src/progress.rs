@@ -25,6 +25,18 @@ pub fn bar(len: u64, what: &str) -> ProgressBar {
     pb
 }
 
+/// A spinner for one long call whose progress cannot be measured, with the
+/// same one-second delay as [`bar`].
+pub fn spinner(what: &str) -> ProgressBar {
+    let pb = bar(0, what);
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    pb.enable_steady_tick(Duration::from_millis(120));
+    pb
+}
+
 /// Adapts the core's progress sink to a bar measured in thousandths.
 pub struct StageBar(pub ProgressBar);
 

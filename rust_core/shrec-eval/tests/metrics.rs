@@ -7,7 +7,6 @@ use shrec_eval::metrics::{
     SHARP_DIHEDRAL_DEG,
 };
 use std::collections::{BTreeMap, HashMap};
-use std::time::Instant;
 
 /// The surface of [0, 1]^3 with every face an n x n grid of squares, each
 /// split in two triangles along the diagonal from (i, j) to (i+1, j+1) of
@@ -468,31 +467,4 @@ fn deterministic_across_thread_counts() {
     assert_eq!(a1.len(), a3.len());
     assert!(r1.angle_distance_oriented_deg.unwrap() > 0.0);
     assert_valid(&r1);
-}
-
-/// Timing on Flange-like sizes: ~200k output triangles against a ~500k
-/// ideal mesh in a 200-cube box (eps = 2 cubes). Prints, asserts nothing.
-/// `cargo test --release -p shrec-eval --test metrics timing -- --nocapture`
-#[test]
-fn timing_200k_against_500k() {
-    let centre = [100.0, 100.0, 100.0];
-    let output = sphere(129, 80.0, centre);
-    let ideal = sphere(204, 80.3, centre);
-    let opts = EvalOptions {
-        bounds: Some(([0.0; 3], [200.0; 3])),
-        ..EvalOptions::default()
-    };
-    let t = Instant::now();
-    let r = evaluate(&output, Some(&ideal), &opts);
-    let dt = t.elapsed();
-    println!(
-        "evaluate: {} triangles against {} on {} threads: {:.2} s; angle {:.3} deg, hausdorff {:.3} cubes",
-        output.num_triangles(),
-        ideal.num_triangles(),
-        rayon::current_num_threads(),
-        dt.as_secs_f64(),
-        r.angle_distance_oriented_deg.unwrap_or(f64::NAN),
-        r.hausdorff_cubes.unwrap_or(f64::NAN)
-    );
-    assert_valid(&r);
 }
