@@ -5,3 +5,4 @@
 pub mod families;
 pub mod metrics;
 pub mod suite;
+pub mod vec3;

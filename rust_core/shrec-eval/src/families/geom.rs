@@ -7,47 +7,7 @@
 //! field has no gradient (the reference data stores a zero vector there;
 //! `spec/benchmark.md`, "Families").
 
-pub(crate) type V3 = [f64; 3];
-
-#[inline]
-pub(crate) fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-#[inline]
-pub(crate) fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-pub(crate) fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-#[inline]
-pub(crate) fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-pub(crate) fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-pub(crate) fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// `a / |a|`; callers guarantee `a != 0`.
-#[inline]
-pub(crate) fn normalize(a: V3) -> V3 {
-    scale(a, 1.0 / norm(a))
-}
+pub(crate) use crate::vec3::{add, cross, dot, norm, normalize, scale, sub, V3};
 
 pub(crate) fn to_f64(v: [i32; 3]) -> V3 {
     [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])]
