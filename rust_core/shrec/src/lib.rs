@@ -9,12 +9,17 @@ pub mod cube;
 pub mod dual;
 pub mod error;
 pub mod extract;
+pub mod features;
+pub mod gradient;
 pub mod grid;
+pub mod isovert;
 pub mod marching_cubes;
+pub mod merge;
 pub mod mesh;
 pub mod orientation;
 pub mod progress;
 pub mod scan;
+pub mod select;
 pub mod table;
 pub mod volume;
 

@@ -1,0 +1,61 @@
+//! The data passed between the SHREC stages: the isosurface vertex computed
+//! for each active cube (section 6), the selection of feature cubes
+//! (section 7) and the merge map (section 8).
+//!
+//! Positions here are in unit-grid coordinates (section 10.1): grid vertex
+//! (i, j, k) sits at (i, j, k), so cube (i, j, k) spans [i, i+1] x [j, j+1] x
+//! [k, k+1] whatever the spacing. [`crate::Grid::grid_to_world`] maps back.
+//! Per-cube vectors are indexed by the cube's position in
+//! [`crate::scan::CubeScan::active`] (its "active index").
+
+use crate::mesh::FeatureKind;
+
+/// A line: a point on it and a unit direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line {
+    pub point: [f64; 3],
+    pub dir: [f64; 3],
+}
+
+/// What section 6 computes for one active cube.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsoVertex {
+    /// `c.isovLoc`, in unit-grid coordinates.
+    pub location: [f64; 3],
+    /// From the number of large singular values: 1 smooth, 2 edge (1D
+    /// feature cube), 3 corner (0D feature cube). A cube without usable
+    /// gradients is smooth, located at its centroid.
+    pub kind: FeatureKind,
+    /// `c.Lsharp` for 1D feature cubes.
+    pub sharp_line: Option<Line>,
+    /// `c.centroid`: centroid of the crossings on the cube's active edges.
+    pub centroid: [f64; 3],
+}
+
+/// The state of an active cube after selection (section 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CubeState {
+    Free,
+    Selected,
+    /// Shares a vertex with a selected cube; `by` is the active index of the
+    /// first selected cube that covered it.
+    Covered { by: u32 },
+}
+
+/// The outcome of section 7.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection {
+    /// Per active cube.
+    pub state: Vec<CubeState>,
+    /// Active indices of the selected cubes, in the order they were selected
+    /// (0D feature cubes first).
+    pub order: Vec<u32>,
+}
+
+/// The outcome of section 8: per active cube, the active index of the selected
+/// cube whose vertex its vertices merge into (a selected cube maps to itself),
+/// or `None` when the cube keeps its own vertices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeMap {
+    pub target: Vec<Option<u32>>,
+}

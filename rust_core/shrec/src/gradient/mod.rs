@@ -1,0 +1,1 @@
+//! Per-cube gradient selection (section 9).

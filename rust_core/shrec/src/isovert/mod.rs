@@ -1,0 +1,1 @@
+//! Isosurface vertex locations (section 6).

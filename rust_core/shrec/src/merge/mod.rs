@@ -1,0 +1,1 @@
+//! Merging isosurface vertices with feature vertices (section 8).

@@ -1,0 +1,1 @@
+//! Selection of 0D and 1D feature cubes (section 7).
