@@ -342,6 +342,9 @@ pub struct SuiteArgs {
     /// Write the results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Draw per-volume angle distance and degree error charts (PNG) into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 pub fn suite(a: SuiteArgs) -> CmdResult {
@@ -394,6 +397,10 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
         let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
         std::fs::write(p, json + "\n").map_err(|e| format!("writing {}: {e}", p.display()))?;
         println!("results -> {}", p.display());
+    }
+    if let Some(dir) = &a.plot {
+        let files = crate::plot::plot_suite(&report, dir)?;
+        println!("{} charts -> {}", files.len(), dir.display());
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! evaluate meshes and run the benchmark suite.
 
 mod commands;
+mod plot;
 mod progress;
 
 use clap::{Parser, Subcommand};
