@@ -131,3 +131,42 @@ fn user_errors_are_clear() {
     let e = err(&["suite", "--gradients", "reliable", "--seeds", "1"]);
     assert!(e.contains("not available"), "{e}");
 }
+
+#[test]
+fn suite_writes_json_and_charts() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = p(dir.path(), "r.json");
+    let plots = p(dir.path(), "plots");
+    let stdout = ok(&[
+        "suite",
+        "--families",
+        "cannon",
+        "--seeds",
+        "1",
+        "--isotropic-only",
+        "--methods",
+        "mc,dualmc",
+        "--json",
+        &json,
+        "--plot",
+        &plots,
+    ]);
+    assert!(
+        stdout.contains("cannon") && stdout.contains("2 runs"),
+        "{stdout}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["suite"], "quick");
+    let runs = r["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[0]["method"], "mc");
+    assert_eq!(runs[1]["method"], "dualmc");
+    for name in [
+        "cannon-exact-1x1x1-angle.png",
+        "cannon-exact-1x1x1-degree.png",
+    ] {
+        let bytes = std::fs::read(Path::new(&plots).join(name)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}");
+    }
+}
