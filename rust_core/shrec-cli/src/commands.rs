@@ -111,7 +111,7 @@ pub struct ExtractArgs {
     /// Gradient volume (NRRD, sizes 3 X Y Z) on the same grid.
     #[arg(long)]
     pub grad: Option<PathBuf>,
-    /// mc (Marching Cubes) or dualmc (Manifold Dual Marching Cubes).
+    /// mc (Marching Cubes), dualmc (Manifold Dual Marching Cubes) or dc (dual contouring; needs --grad).
     #[arg(long, default_value = "dualmc")]
     pub method: Method,
     /// Which side is the solid: auto (the side touching the grid boundary less), below or above.
@@ -174,6 +174,7 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         method: a.method,
         inside: a.inside,
         manifold_rule: !a.no_manifold_rule,
+        ..Params::default()
     };
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());

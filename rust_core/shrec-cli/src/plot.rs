@@ -16,6 +16,9 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
+/// One method's points: (colour index, method name, (x, y) per volume).
+type Series<'a> = (usize, &'a String, Vec<(f64, f64)>);
+
 struct Group<'a> {
     key: (String, String, [f64; 3]),
     runs: Vec<&'a RunRecord>,
@@ -90,7 +93,7 @@ fn chart(
     let mut seeds: Vec<u64> = group.runs.iter().filter_map(|r| r.seed).collect();
     seeds.sort_unstable();
     seeds.dedup();
-    let series: Vec<(usize, &String, Vec<(f64, f64)>)> = methods
+    let series: Vec<Series> = methods
         .iter()
         .enumerate()
         .map(|(i, m)| {
@@ -105,7 +108,7 @@ fn chart(
                 .collect();
             (i, m, pts)
         })
-        .filter(|(_, _, pts): &(usize, &String, Vec<(f64, f64)>)| !pts.is_empty())
+        .filter(|(_, _, pts): &Series| !pts.is_empty())
         .collect();
     let y_max = series
         .iter()

@@ -35,6 +35,10 @@ pub enum Error {
     EmptySurface { value: f64 },
     #[error("the mesh would have {count} vertices, more than 32-bit indices can address")]
     TooManyVertices { count: usize },
+    #[error("gradient neighbourhood {k} is not supported yet; use 3")]
+    UnsupportedNeighbourhood { k: usize },
+    #[error("method {method} needs gradients: give a gradient volume on the same grid")]
+    MissingGradients { method: &'static str },
     #[error("cancelled")]
     Cancelled,
 }

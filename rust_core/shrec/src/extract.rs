@@ -2,6 +2,7 @@
 
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
+use crate::isovert::{dual_contouring_positions, IsovertParams};
 use crate::marching_cubes::marching_cubes;
 use crate::mesh::Mesh;
 use crate::orientation::Inside;
@@ -21,16 +22,25 @@ pub enum Method {
     /// cube's edge crossings (section 10, no sharp-feature placement).
     #[default]
     DualMc,
+    /// Plain dual contouring: one SVD vertex per cube (sections 6.1, 6.2),
+    /// no selection or merging.
+    Dc,
 }
 
 impl Method {
-    pub const ALL: [Method; 2] = [Method::Mc, Method::DualMc];
+    pub const ALL: [Method; 3] = [Method::Mc, Method::DualMc, Method::Dc];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Mc => "mc",
             Self::DualMc => "dualmc",
+            Self::Dc => "dc",
         }
+    }
+
+    /// Whether the method places vertices from gradients.
+    pub fn needs_gradients(self) -> bool {
+        matches!(self, Self::Dc)
     }
 }
 
@@ -67,6 +77,9 @@ pub struct Params {
     /// The manifold rule of section 10 (complementary configurations for
     /// cube pairs sharing an ambiguous facet). On by default.
     pub manifold_rule: bool,
+    /// Vertex locations and gradient selection (sections 6 and 9); its
+    /// isovalue is taken from `isovalue` above.
+    pub isovert: IsovertParams,
 }
 
 impl Default for Params {
@@ -76,6 +89,7 @@ impl Default for Params {
             method: Method::default(),
             inside: Inside::Auto,
             manifold_rule: true,
+            isovert: IsovertParams::default(),
         }
     }
 }
@@ -151,6 +165,11 @@ pub fn extract(
             });
         }
     }
+    if params.method.needs_gradients() && gradients.is_none() {
+        return Err(Error::MissingGradients {
+            method: params.method.name(),
+        });
+    }
     let (lo, hi) = volume.range()?;
     if iso < f64::from(lo) || iso > f64::from(hi) {
         return Err(Error::IsovalueOutOfRange {
@@ -191,6 +210,21 @@ pub fn extract(
             let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
             stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
             let positions = dv.centroids(volume, &scan, iso);
+            stages.done("vertex locations", 0.6)?;
+            let polys = quads(volume, &scan, &dv);
+            let triangles = triangulate(&polys, &positions, !face_positive);
+            stages.done("quadrilaterals", 1.0)?;
+            compact(positions, triangles)?
+        }
+        Method::Dc => {
+            let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
+            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
+            let isovert = IsovertParams {
+                isovalue: iso,
+                ..params.isovert.clone()
+            };
+            let gradients = gradients.ok_or(Error::MissingGradients { method: "dc" })?;
+            let positions = dual_contouring_positions(volume, gradients, &scan, &dv, &isovert)?;
             stages.done("vertex locations", 0.6)?;
             let polys = quads(volume, &scan, &dv);
             let triangles = triangulate(&polys, &positions, !face_positive);

@@ -39,7 +39,9 @@ pub enum CubeState {
     Selected,
     /// Shares a vertex with a selected cube; `by` is the active index of the
     /// first selected cube that covered it.
-    Covered { by: u32 },
+    Covered {
+        by: u32,
+    },
 }
 
 /// The outcome of section 7.

@@ -5,6 +5,7 @@
 //! printing; one entry point, [`extract`], turns a [`Volume`] (and optional
 //! [`Gradients`]) into an [`Extraction`].
 
+pub mod collapse;
 pub mod cube;
 pub mod dual;
 pub mod error;

@@ -115,7 +115,7 @@ fn normal(mesh: &Mesh, t: [u32; 3]) -> [f64; 3] {
 fn sphere_is_a_closed_outward_sphere() {
     let vol = sphere();
     let c = [11.3, 10.8, 11.1];
-    for method in Method::ALL {
+    for method in [Method::Mc, Method::DualMc] {
         let mesh = run(&vol, 7.3, method, Inside::Auto);
         assert_eq!(edge_report(&mesh), (0, 0, 0), "{method}");
         assert_eq!(euler(&mesh), 2, "{method}");
@@ -168,7 +168,7 @@ fn torus_has_euler_characteristic_zero() {
         let q = (x * x + y * y).sqrt() - 11.0;
         (q * q + z * z).sqrt()
     });
-    for method in Method::ALL {
+    for method in [Method::Mc, Method::DualMc] {
         let mesh = run(&vol, 4.2, method, Inside::Auto);
         assert_eq!(edge_report(&mesh), (0, 0, 0), "{method}");
         assert_eq!(euler(&mesh), 0, "{method}");
@@ -204,6 +204,7 @@ fn manifold_rule_removes_four_way_edges() {
             method: Method::DualMc,
             inside: Inside::Below,
             manifold_rule: false,
+            ..Params::default()
         };
         let mesh = extract(&vol, None, &params, &mut NoProgress).unwrap().mesh;
         found_without += edge_report(&mesh).1;
@@ -225,7 +226,7 @@ fn same_mesh_whatever_the_thread_count() {
         .num_threads(2)
         .build()
         .unwrap();
-    for method in Method::ALL {
+    for method in [Method::Mc, Method::DualMc] {
         let a = one.install(|| run(&vol, 0.5, method, Inside::Below));
         let b = two.install(|| run(&vol, 0.5, method, Inside::Below));
         assert_eq!(a, b, "{method}");

@@ -1,0 +1,307 @@
+//! The initial location of each active cube's isosurface vertex: sections
+//! 6.1 and 6.2.
+
+use super::linf::linf_closest_point_on_line;
+use super::svd::PlaneSvd;
+use super::{centre_of, contains, cube_low, IsovertParams};
+use crate::cube::{corner_offset, edge_corners};
+use crate::error::Result;
+use crate::features::{IsoVertex, Line};
+use crate::gradient::{GradientPlane, GradientSelector};
+use crate::mesh::FeatureKind;
+use crate::scan::CubeScan;
+use crate::volume::{Gradients, Volume};
+use rayon::prelude::*;
+
+/// Section 6.1 and 6.2 for every active cube, in the order of
+/// [`CubeScan::active`]. Runs in parallel; each cube's result depends only on
+/// the input, so the output is the same for any number of threads.
+///
+/// Fails with [`crate::Error::UnsupportedNeighbourhood`] when
+/// `params.neighbourhood` is not 3, and with [`crate::Error::WrongLength`]
+/// when the gradient array does not match the grid.
+pub fn compute_isovertices(
+    volume: &Volume,
+    gradients: &Gradients,
+    scan: &CubeScan,
+    params: &IsovertParams,
+) -> Result<Vec<IsoVertex>> {
+    // Validate once up front; the per-thread selectors below cannot fail then.
+    GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)?;
+    let out = scan
+        .active
+        .par_iter()
+        .map_init(
+            || {
+                let selector =
+                    GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
+                        .ok();
+                (selector, Vec::new())
+            },
+            |(selector, planes), &cube| {
+                if let Some(selector) = selector.as_mut() {
+                    selector.select(cube, planes);
+                }
+                let low = cube_low(volume.grid(), cube);
+                let centroid = cube_centroid(volume, cube, params.isovalue);
+                locate_from_planes(planes, low, centroid, params)
+            },
+        )
+        .collect();
+    Ok(out)
+}
+
+/// Sections 6.1 and 6.2 for one cube (lowest corner `low`, unit grid) from
+/// its selected gradient planes and its `centroid`.
+///
+/// - No usable plane: smooth, at the centroid.
+/// - One large singular value (smooth): phi(centroid), the point of the
+///   fitted tangent plane closest to the centroid (equation 2).
+/// - Three (0D feature, corner): the solution of A p = b'.
+/// - Two (1D feature, edge): the first of p0 = phi(centroid), p1 =
+///   phi(cube centre) that lies in the cube, else p2, the point of the line
+///   closest to the cube centre under the L-infinity distance (appendix A),
+///   which lies in the cube whenever the line meets it.
+pub fn locate_from_planes(
+    planes: &[GradientPlane],
+    low: [f64; 3],
+    centroid: [f64; 3],
+    params: &IsovertParams,
+) -> IsoVertex {
+    let centre = centre_of(low);
+    let smooth_at_centroid = IsoVertex {
+        location: centroid,
+        kind: FeatureKind::Smooth,
+        sharp_line: None,
+        centroid,
+    };
+    let Some(svd) = PlaneSvd::new(
+        planes,
+        centre,
+        params.normalize_gradients,
+        params.singular_value_threshold,
+    ) else {
+        return smooth_at_centroid;
+    };
+    let (location, kind, sharp_line) = match svd.num_large() {
+        1 => (svd.phi(centroid), FeatureKind::Smooth, None),
+        2 => {
+            let dir = svd.line_direction();
+            let p0 = svd.phi(centroid);
+            let location = if contains(low, p0) {
+                p0
+            } else {
+                let p1 = svd.phi(centre);
+                if contains(low, p1) {
+                    p1
+                } else {
+                    // Any point of the line serves as its base: p1 is on it.
+                    linf_closest_point_on_line(p1, dir, centre)
+                }
+            };
+            (
+                location,
+                FeatureKind::Edge,
+                Some(Line {
+                    point: location,
+                    dir,
+                }),
+            )
+        }
+        _ => (svd.phi(centre), FeatureKind::Corner, None),
+    };
+    if !location.iter().all(|x| x.is_finite()) {
+        return smooth_at_centroid;
+    }
+    IsoVertex {
+        location,
+        kind,
+        sharp_line,
+        centroid,
+    }
+}
+
+/// `c.centroid` (section 4) in unit-grid coordinates: the centroid of the
+/// crossings on all active edges of `cube`, with the interpolation of
+/// [`crate::scan::edge_crossing`] (alpha = (sigma - s_a) / (s_b - s_a),
+/// clamped, 0.5 for equal values). The centre of the cube when no edge is
+/// active.
+pub(crate) fn cube_centroid(volume: &Volume, cube: usize, isovalue: f64) -> [f64; 3] {
+    let grid = volume.grid();
+    let values = volume.values();
+    let c = grid.cube_coords(cube);
+    let s = grid.vertex_strides();
+    let base = grid.vertex_index(c[0], c[1], c[2]);
+    let mut sum = [0.0f64; 3];
+    let mut count = 0usize;
+    for e in 0..12 {
+        let (lo, hi) = edge_corners(e);
+        let (oa, ob) = (corner_offset(lo), corner_offset(hi));
+        let va = base + oa[0] * s[0] + oa[1] * s[1] + oa[2] * s[2];
+        let vb = base + ob[0] * s[0] + ob[1] * s[1] + ob[2] * s[2];
+        let sa = f64::from(values[va]);
+        let sb = f64::from(values[vb]);
+        if (sa >= isovalue) == (sb >= isovalue) {
+            continue;
+        }
+        let alpha = if sb != sa {
+            ((isovalue - sa) / (sb - sa)).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        for t in 0..3 {
+            let pa = (c[t] + oa[t]) as f64;
+            let pb = (c[t] + ob[t]) as f64;
+            sum[t] += pa + alpha * (pb - pa);
+        }
+        count += 1;
+    }
+    if count == 0 {
+        return c.map(|x| x as f64 + super::HALF_CUBE);
+    }
+    sum.map(|x| x / count as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plane n . x = d as a gradient plane at the origin.
+    fn plane(n: [f64; 3], d: f64) -> GradientPlane {
+        GradientPlane {
+            vertex: 0,
+            position: [0.0; 3],
+            gradient: n,
+            offset: -d,
+        }
+    }
+
+    /// Two planes containing the line through `q` with direction `u`.
+    fn line_planes(q: [f64; 3], u: [f64; 3]) -> Vec<GradientPlane> {
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        // Any vector not parallel to u gives a first normal.
+        let helper = if u[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        let n1 = cross(u, helper);
+        let n2 = cross(u, n1);
+        vec![plane(n1, dot(n1, q)), plane(n2, dot(n2, q))]
+    }
+
+    fn inside(p: [f64; 3]) -> bool {
+        p.iter().all(|&x| (-1e-12..=1.0 + 1e-12).contains(&x))
+    }
+
+    fn dist_to_line(p: [f64; 3], q: [f64; 3], u: [f64; 3]) -> f64 {
+        let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let w = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+        let t = (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / (n * n);
+        let r = [w[0] - t * u[0], w[1] - t * u[1], w[2] - t * u[2]];
+        (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+    }
+
+    fn assert_close(a: [f64; 3], b: [f64; 3]) {
+        assert!((0..3).all(|i| (a[i] - b[i]).abs() < 1e-9), "{a:?} != {b:?}");
+    }
+
+    const P: IsovertParams = IsovertParams {
+        isovalue: 0.0,
+        singular_value_threshold: 0.1,
+        neighbourhood: 3,
+        max_outside: 1.0,
+        normalize_gradients: true,
+        swap: true,
+        plane_locations: true,
+    };
+
+    #[test]
+    fn p0_when_the_projection_of_the_centroid_is_inside() {
+        // Line x = 0.3, y = 0.6 along z; the centroid projects into the cube.
+        let planes = [plane([1.0, 0.0, 0.0], 0.3), plane([0.0, 1.0, 0.0], 0.6)];
+        let v = locate_from_planes(&planes, [0.0; 3], [0.5, 0.5, 0.8], &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert_close(v.location, [0.3, 0.6, 0.8]);
+        let line = v.sharp_line.unwrap();
+        assert_close(line.dir, [0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn p1_when_only_the_projection_of_the_centre_is_inside() {
+        // Through the centre along (1, 0.2, 0): the centroid (1, 1, 0.5)
+        // projects to x = 1.077, outside; the centre projects to itself.
+        let u = [1.0, 0.2, 0.0];
+        let planes = line_planes([0.5; 3], u);
+        let centroid = [1.0, 1.0, 0.5];
+        let t = (0.5 * u[0] + 0.5 * u[1]) / (u[0] * u[0] + u[1] * u[1]);
+        let p0 = [0.5 + t * u[0], 0.5 + t * u[1], 0.5];
+        assert!(!inside(p0));
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert_close(v.location, [0.5; 3]);
+    }
+
+    #[test]
+    fn p2_when_the_line_only_grazes_a_corner_of_the_cube() {
+        // Figure 5(b): the line enters the cube only near corner (1, 1, 1);
+        // both Euclidean projections fall outside, the L-infinity closest
+        // point to the centre inside.
+        let q = [0.98, 0.98, 0.98];
+        let u = [1.0, 1.0, -1.5];
+        let planes = line_planes(q, u);
+        let centroid = [0.9, 0.9, 0.2];
+        let proj = |p: [f64; 3]| {
+            let w = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+            let t = (w[0] * u[0] + w[1] * u[1] + w[2] * u[2])
+                / (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+            [q[0] + t * u[0], q[1] + t * u[1], q[2] + t * u[2]]
+        };
+        assert!(!inside(proj(centroid)), "{:?}", proj(centroid));
+        assert!(!inside(proj([0.5; 3])), "{:?}", proj([0.5; 3]));
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert!(inside(v.location), "{:?}", v.location);
+        assert!(dist_to_line(v.location, q, u) < 1e-9);
+    }
+
+    #[test]
+    fn p2_outside_when_the_line_misses_the_cube() {
+        // The line x = 1.4, y = 0.5 misses the cube: p2 is the L-infinity
+        // closest point to the centre, 0.4 outside.
+        let planes = [plane([1.0, 0.0, 0.0], 1.4), plane([0.0, 1.0, 0.0], 0.5)];
+        let v = locate_from_planes(&planes, [0.0; 3], [0.9, 0.5, 0.5], &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert!((v.location[0] - 1.4).abs() < 1e-9 && (v.location[1] - 0.5).abs() < 1e-9);
+        assert!((v.location[2] - 0.5).abs() <= 0.4 + 1e-9);
+    }
+
+    #[test]
+    fn corner_and_smooth_and_no_planes() {
+        let planes = [
+            plane([1.0, 0.0, 0.0], 0.3),
+            plane([0.0, 1.0, 0.0], 0.6),
+            plane([0.0, 0.0, 1.0], 1.2),
+        ];
+        let v = locate_from_planes(&planes, [0.0; 3], [0.5; 3], &P);
+        assert_eq!(v.kind, FeatureKind::Corner);
+        assert_close(v.location, [0.3, 0.6, 1.2]);
+        assert!(v.sharp_line.is_none());
+
+        let v = locate_from_planes(&planes[2..], [0.0; 3], [0.2, 0.4, 0.7], &P);
+        assert_eq!(v.kind, FeatureKind::Smooth);
+        assert_close(v.location, [0.2, 0.4, 1.2]);
+
+        let v = locate_from_planes(&[], [0.0; 3], [0.2, 0.4, 0.7], &P);
+        assert_eq!(v.kind, FeatureKind::Smooth);
+        assert_eq!(v.location, [0.2, 0.4, 0.7]);
+        assert_eq!(v.centroid, [0.2, 0.4, 0.7]);
+    }
+}
