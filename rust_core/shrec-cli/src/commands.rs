@@ -111,8 +111,9 @@ pub struct ExtractArgs {
     /// Gradient volume (NRRD, sizes 3 X Y Z) on the same grid.
     #[arg(long)]
     pub grad: Option<PathBuf>,
-    /// mc (Marching Cubes), dualmc (Manifold Dual Marching Cubes) or dc (dual contouring; needs --grad).
-    #[arg(long, default_value = "dualmc")]
+    /// shrec (the default), dc (plain dual contouring), mergesharp, mc (Marching Cubes) or
+    /// dualmc (Manifold Dual Marching Cubes). All but mc and dualmc need --grad.
+    #[arg(long, default_value = "shrec")]
     pub method: Method,
     /// Which side is the solid: auto (the side touching the grid boundary less), below or above.
     #[arg(long, default_value = "auto")]
@@ -322,7 +323,7 @@ pub struct SuiteArgs {
     /// The SHREC paper's counts: 34 TwoCubes, 39 Flange, 14 Cone, 15 Cannon, isotropic and anisotropic.
     #[arg(long)]
     pub full: bool,
-    /// Comma-separated methods (mc, dualmc).
+    /// Comma-separated methods (shrec, dc, mergesharp, mc, dualmc; default all).
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
     /// Comma-separated gradient sources (exact).

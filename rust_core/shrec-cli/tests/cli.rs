@@ -50,7 +50,7 @@ fn gen_extract_eval_round_trip() {
     ]);
     assert!(stdout.contains("isovalue: 10.2"), "{stdout}");
 
-    for method in ["mc", "dualmc"] {
+    for method in ["shrec", "mc", "dualmc"] {
         let mesh = p(dir.path(), &format!("cone-{method}.ply"));
         let stats = p(dir.path(), &format!("cone-{method}.json"));
         // No --iso: the value recorded by gen is used.
@@ -81,9 +81,16 @@ fn gen_extract_eval_round_trip() {
         assert_eq!(r["boundary_edges"], 0);
         assert_eq!(r["non_manifold_edges"], 0);
         assert_eq!(r["orientation_errors"], 0);
-        // Smooth baselines cannot make the 60 degree rim a clean chain of edges.
-        assert!(r["degree_errors"].as_u64().unwrap() > 0);
-        assert!(r["angle_distance_oriented_deg"].as_f64().unwrap() > 0.0);
+        let angle = r["angle_distance_oriented_deg"].as_f64().unwrap();
+        if method == "shrec" {
+            // The 60 degree rim comes out as one chain of mesh edges.
+            assert_eq!(r["degree_errors"], 0);
+            assert!(angle < 15.0, "{angle}");
+        } else {
+            // Smooth baselines cannot make it a clean chain.
+            assert!(r["degree_errors"].as_u64().unwrap() > 0);
+            assert!(angle > 15.0, "{angle}");
+        }
         assert!(r["error"].is_null());
     }
 
@@ -120,11 +127,22 @@ fn user_errors_are_clear() {
         &vol,
         "--iso",
         "1000",
+        "--method",
+        "mc",
         "-o",
         &p(dir.path(), "x.ply"),
     ]);
     assert!(e.contains("isovalue 1000 is outside the data range"), "{e}");
-    let e = err(&["extract", &vol, "-o", &p(dir.path(), "x.xyz")]);
+    let e = err(&["extract", &vol, "-o", &p(dir.path(), "x.ply")]);
+    assert!(e.contains("method shrec needs gradients"), "{e}");
+    let e = err(&[
+        "extract",
+        &vol,
+        "--method",
+        "mc",
+        "-o",
+        &p(dir.path(), "x.xyz"),
+    ]);
     assert!(e.contains("xyz"), "{e}");
     let e = err(&["gen", "sphere", "-o", &vol]);
     assert!(e.contains("sphere"), "{e}");

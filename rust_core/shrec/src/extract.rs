@@ -1,13 +1,21 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
+use crate::collapse::{collapse, unmerged_positions};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
-use crate::isovert::{dual_contouring_positions, IsovertParams};
+use crate::features::CubeState;
+use crate::isovert::{
+    compute_isovertices, dual_contouring_positions, locate_isovertices, recompute_after_selection,
+    IsovertParams,
+};
 use crate::marching_cubes::marching_cubes;
+use crate::merge::{merge, merge_mergesharp, MergeInput, MergeParams};
+use crate::mesh::FeatureKind;
 use crate::mesh::Mesh;
 use crate::orientation::Inside;
 use crate::progress::Progress;
 use crate::scan::CubeScan;
+use crate::select::{select_feature_cubes, select_mergesharp, SelectParams};
 use crate::volume::{Gradients, Volume};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -20,27 +28,42 @@ pub enum Method {
     Mc,
     /// Manifold Dual Marching Cubes with vertices at the centroid of the
     /// cube's edge crossings (section 10, no sharp-feature placement).
-    #[default]
     DualMc,
     /// Plain dual contouring: one SVD vertex per cube (sections 6.1, 6.2),
     /// no selection or merging.
     Dc,
+    /// MergeSharp as section 5 describes it: locations of sections 6.1 and
+    /// 6.2 without swapping or plane locations, selection by distance to the
+    /// centroid (Algorithm 1), each covered cube merged with the first
+    /// selected cube covering it.
+    MergeSharp,
+    /// The SHREC algorithm, sections 6 to 10.
+    #[default]
+    Shrec,
 }
 
 impl Method {
-    pub const ALL: [Method; 3] = [Method::Mc, Method::DualMc, Method::Dc];
+    pub const ALL: [Method; 5] = [
+        Method::Shrec,
+        Method::Dc,
+        Method::MergeSharp,
+        Method::Mc,
+        Method::DualMc,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Mc => "mc",
             Self::DualMc => "dualmc",
             Self::Dc => "dc",
+            Self::MergeSharp => "mergesharp",
+            Self::Shrec => "shrec",
         }
     }
 
     /// Whether the method places vertices from gradients.
     pub fn needs_gradients(self) -> bool {
-        matches!(self, Self::Dc)
+        matches!(self, Self::Dc | Self::MergeSharp | Self::Shrec)
     }
 }
 
@@ -80,6 +103,10 @@ pub struct Params {
     /// Vertex locations and gradient selection (sections 6 and 9); its
     /// isovalue is taken from `isovalue` above.
     pub isovert: IsovertParams,
+    /// Selection of feature cubes (section 7).
+    pub select: SelectParams,
+    /// Merging (section 8).
+    pub merge: MergeParams,
 }
 
 impl Default for Params {
@@ -90,6 +117,8 @@ impl Default for Params {
             inside: Inside::Auto,
             manifold_rule: true,
             isovert: IsovertParams::default(),
+            select: SelectParams::default(),
+            merge: MergeParams::default(),
         }
     }
 }
@@ -103,6 +132,14 @@ pub struct Stats {
     pub active_cubes: usize,
     /// Cubes switched to their complementary configuration by the manifold rule.
     pub complemented_cubes: usize,
+    /// Active cubes whose location lies on a 0D (corner) or 1D (edge) feature (section 6.1).
+    pub corner_cubes: usize,
+    pub edge_cubes: usize,
+    /// Feature cubes selected (section 7).
+    pub selected_corner_cubes: usize,
+    pub selected_edge_cubes: usize,
+    /// Unselected cubes merged with a selected cube (section 8).
+    pub merged_cubes: usize,
     pub vertices: usize,
     pub triangles: usize,
     /// Wall time of each stage in seconds, in the order they ran.
@@ -214,7 +251,13 @@ pub fn extract(
             let polys = quads(volume, &scan, &dv);
             let triangles = triangulate(&polys, &positions, !face_positive);
             stages.done("quadrilaterals", 1.0)?;
-            compact(positions, triangles)?
+            compact(positions, triangles, None)?
+        }
+        Method::Shrec | Method::MergeSharp => {
+            let gradients = gradients.ok_or(Error::MissingGradients {
+                method: params.method.name(),
+            })?;
+            sharp(volume, gradients, &scan, params, face_positive, &mut stages)?
         }
         Method::Dc => {
             let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
@@ -229,7 +272,7 @@ pub fn extract(
             let polys = quads(volume, &scan, &dv);
             let triangles = triangulate(&polys, &positions, !face_positive);
             stages.done("quadrilaterals", 1.0)?;
-            compact(positions, triangles)?
+            compact(positions, triangles, None)?
         }
     };
     if mesh.triangles.is_empty() {
@@ -244,10 +287,106 @@ pub fn extract(
     })
 }
 
+/// SHREC (section 6 to 10) or MergeSharp (section 5): locations, selection,
+/// merging, then the full-resolution quadrilaterals collapsed through the
+/// merge map (section 10).
+fn sharp(
+    volume: &Volume,
+    gradients: &Gradients,
+    scan: &CubeScan,
+    params: &Params,
+    face_positive: bool,
+    stages: &mut Stages,
+) -> Result<Mesh> {
+    let grid = volume.grid();
+    let shrec = params.method == Method::Shrec;
+    let dv = DualVertices::new(grid, scan, params.manifold_rule)?;
+    stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
+    let isovert = IsovertParams {
+        isovalue: params.isovalue,
+        ..params.isovert.clone()
+    };
+    let isov = if shrec {
+        locate_isovertices(volume, gradients, scan, &isovert)?
+    } else {
+        compute_isovertices(volume, gradients, scan, &isovert)?
+    };
+    stages.stats.corner_cubes = isov
+        .iter()
+        .filter(|v| v.kind == FeatureKind::Corner)
+        .count();
+    stages.stats.edge_cubes = isov.iter().filter(|v| v.kind == FeatureKind::Edge).count();
+    stages.done("vertex locations", 0.4)?;
+
+    let selection = if shrec {
+        select_feature_cubes(grid, scan, &isov, &params.select)
+    } else {
+        select_mergesharp(grid, scan, &isov, &params.select)
+    };
+    let isov = if shrec {
+        recompute_after_selection(grid, scan, &isov, &selection, &isovert)
+    } else {
+        isov
+    };
+    for &a in &selection.order {
+        match isov[a as usize].kind {
+            FeatureKind::Corner => stages.stats.selected_corner_cubes += 1,
+            _ => stages.stats.selected_edge_cubes += 1,
+        }
+    }
+    stages.done("selection", 0.55)?;
+
+    let own_centroids: Vec<[f64; 3]> = dv
+        .centroids(volume, scan, params.isovalue)
+        .into_iter()
+        .map(|p| grid.world_to_grid(p))
+        .collect();
+    let unmerged = unmerged_positions(grid, &dv, &scan.active, &isov, &selection, &own_centroids);
+    let input = MergeInput {
+        grid,
+        scan,
+        dual: &dv,
+        isov: &isov,
+        selection: &selection,
+        vertex_positions: &unmerged,
+    };
+    let map = if shrec {
+        merge(&input, &params.merge)
+    } else {
+        merge_mergesharp(&input)
+    };
+    stages.stats.merged_cubes = map
+        .target
+        .iter()
+        .zip(&selection.state)
+        .filter(|(t, s)| t.is_some() && **s != CubeState::Selected)
+        .count();
+    stages.done("merging", 0.8)?;
+
+    let (vertex_map, unit_positions, kinds) = collapse(&dv, &isov, &map, &unmerged);
+    let positions: Vec<[f64; 3]> = unit_positions
+        .iter()
+        .map(|&p| grid.grid_to_world(p))
+        .collect();
+    let polys: Vec<[u32; 4]> = quads(volume, scan, &dv)
+        .into_iter()
+        .map(|q| q.map(|v| vertex_map[v as usize]))
+        .collect();
+    let triangles = triangulate(&polys, &positions, !face_positive);
+    stages.done("quadrilaterals", 1.0)?;
+    compact(positions, triangles, Some(&kinds))
+}
+
 /// Keep only vertices used by some triangle (cubes whose quadrilaterals all
-/// lie on the grid boundary leave unused vertices), renumbering in order.
-fn compact(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Mesh> {
+/// lie on the grid boundary, and vertices merged away, leave unused ones),
+/// renumbering in order of first use.
+fn compact(
+    positions: Vec<[f64; 3]>,
+    triangles: Vec<[u32; 3]>,
+    kinds: Option<&[FeatureKind]>,
+) -> Result<Mesh> {
     let mut new_id = vec![u32::MAX; positions.len()];
+    let mut out_kind = Vec::new();
     let mut out_pos = Vec::with_capacity(positions.len());
     let mut out_tri = Vec::with_capacity(triangles.len());
     for t in &triangles {
@@ -258,6 +397,9 @@ fn compact(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Mesh> {
                 *id = out_pos.len() as u32;
                 let p = positions[v as usize];
                 out_pos.push([p[0] as f32, p[1] as f32, p[2] as f32]);
+                if let Some(k) = kinds {
+                    out_kind.push(k[v as usize]);
+                }
             }
             nt[slot] = *id;
         }
@@ -271,6 +413,6 @@ fn compact(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Mesh> {
     Ok(Mesh {
         positions: out_pos,
         triangles: out_tri,
-        feature_kind: None,
+        feature_kind: kinds.map(|_| out_kind),
     })
 }

@@ -241,6 +241,7 @@ fn bad_input_gives_named_errors() {
     let nan = Volume::new(g, vol).unwrap();
     let params = Params {
         isovalue: 7.3,
+        method: Method::Mc,
         ..Params::default()
     };
     let e = extract(&nan, None, &params, &mut NoProgress).unwrap_err();
@@ -253,6 +254,7 @@ fn bad_input_gives_named_errors() {
     let at = |iso: f64| {
         let p = Params {
             isovalue: iso,
+            method: Method::DualMc,
             ..Params::default()
         };
         extract(&constant, None, &p, &mut NoProgress).unwrap_err()
@@ -263,6 +265,16 @@ fn bad_input_gives_named_errors() {
         "isovalue 6 is outside the data range [5, 5]: the isosurface is empty"
     );
     assert_eq!(at(f64::NAN).to_string(), "isovalue NaN is not finite");
+    let sharp = Params {
+        isovalue: 7.3,
+        ..Params::default()
+    };
+    assert_eq!(
+        extract(&sphere(), None, &sharp, &mut NoProgress)
+            .unwrap_err()
+            .to_string(),
+        "method shrec needs gradients: give a gradient volume on the same grid"
+    );
 
     let mut cancel = |_: &str, _: f64| false;
     let e = extract(
@@ -270,6 +282,7 @@ fn bad_input_gives_named_errors() {
         None,
         &Params {
             isovalue: 7.3,
+            method: Method::Mc,
             ..Params::default()
         },
         &mut cancel,

@@ -1,0 +1,211 @@
+//! Extended merging into the 5x5x5 region (section 8.5), apart from the
+//! triples (see [`super::triple`]).
+//!
+//! The 3x3x3 region `R3(s)` of a selected cube `s` is the box of grid
+//! vertices from `s - 1` to `s + 2` along each axis. A facet of a cube lies on
+//! its boundary when it is one of the 54 unit squares of that box's surface,
+//! seen from inside (a cube of `R3(s)`) or from outside (a cube of the
+//! 5x5x5 region around it).
+
+use super::state::{Coords, Merger, Step, EDGE_OFFSETS, FACET_OFFSETS, NEIGHBOUR_CLASSES};
+
+/// Selected cubes farther apart than this cannot both have a cube whose
+/// facets lie on the boundaries of their 3x3x3 regions.
+const BOUNDARY_REACH: i64 = 4;
+
+impl Merger<'_> {
+    /// First step of 8.5: each unmerged cube `a` of `R3(c)` paired with every
+    /// unmerged active cube sharing a vertex with `a`, merged with `c` by the
+    /// pair procedure of 8.4.
+    pub fn vertex_pair_pass(&mut self) -> bool {
+        let mut changed = false;
+        for c in self.selected_in_order() {
+            if !self.should_run(c, Step::VertexPair) {
+                continue;
+            }
+            for offsets in NEIGHBOUR_CLASSES {
+                for &d in offsets {
+                    let Some(a) = self.neighbour(c, d) else {
+                        continue;
+                    };
+                    'partner: for offsets2 in NEIGHBOUR_CLASSES {
+                        for &d2 in offsets2 {
+                            if !self.is_free(a) {
+                                break 'partner;
+                            }
+                            if let Some(b) = self.neighbour(a, d2) {
+                                changed |= self.try_group(&[a, b], c);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        changed
+    }
+
+    /// Third step of 8.5: unmerged cubes with a facet on the boundary of
+    /// `R3(c)` and another facet on the boundary of `R3(c')`, merged with `c`
+    /// when they pass every test. Every selected cube takes the role of `c`
+    /// in turn, so such a cube is tried with both.
+    pub fn boundary_single_pass(&mut self) -> bool {
+        let cells = self.boundary_cells();
+        let mut changed = false;
+        for (c, list) in self.selected_in_order().into_iter().zip(cells.iter()) {
+            if list.is_empty() || !self.should_run(c, Step::BoundarySingle) {
+                continue;
+            }
+            for cell in list {
+                if self.is_free(cell.cube) && self.check(cell.cube, c).is_ok() {
+                    self.assign(cell.cube, c);
+                    changed = true;
+                }
+            }
+        }
+        self.boundary = Some(cells);
+        changed
+    }
+
+    /// Last step of 8.5: pairs of unmerged cubes sharing a facet or an edge,
+    /// both on the boundaries of the same two regions `R3(c)` and `R3(c')`,
+    /// merged with `c` by the pair procedure.
+    pub fn boundary_pair_pass(&mut self) -> bool {
+        let cells = self.boundary_cells();
+        let mut changed = false;
+        for (c, list) in self.selected_in_order().into_iter().zip(cells.iter()) {
+            if list.is_empty() || !self.should_run(c, Step::BoundaryPair) {
+                continue;
+            }
+            let pc = self.coords(c);
+            for cell in list {
+                let a = cell.cube;
+                let p = self.coords(a);
+                for &d2 in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS) {
+                    if !self.is_free(a) {
+                        break;
+                    }
+                    let pb = add(p, d2);
+                    if !cell.regions.iter().any(|&q| on_two_boundaries(pb, pc, q)) {
+                        continue;
+                    }
+                    if let Some(b) = self.cube_at(pb) {
+                        changed |= self.try_group(&[a, b], c);
+                    }
+                }
+            }
+        }
+        self.boundary = Some(cells);
+        changed
+    }
+
+    /// Per selected cube (in visiting order), the active cubes of its 5x5x5
+    /// region lying on its boundary and another's. Depends only on the
+    /// selection, so it is computed once and kept.
+    fn boundary_cells(&mut self) -> Vec<Vec<BoundaryCell>> {
+        if let Some(cells) = self.boundary.take() {
+            return cells;
+        }
+        let offsets = r5_offsets();
+        self.selected_in_order()
+            .into_iter()
+            .map(|c| {
+                let pc = self.coords(c);
+                let near = self.near_others(c);
+                let mut list = Vec::new();
+                if near.is_empty() {
+                    return list;
+                }
+                for &d in &offsets {
+                    let p = add(pc, d);
+                    if boundary_facets(p, pc) == 0 {
+                        continue;
+                    }
+                    let regions: Vec<Coords> = near
+                        .iter()
+                        .copied()
+                        .filter(|&q| on_two_boundaries(p, pc, q))
+                        .collect();
+                    if regions.is_empty() {
+                        continue;
+                    }
+                    if let Some(cube) = self.cube_at(p) {
+                        list.push(BoundaryCell { cube, regions });
+                    }
+                }
+                list
+            })
+            .collect()
+    }
+
+    /// Coordinates of the other selected cubes close enough to `c` to share
+    /// boundary cubes with it.
+    fn near_others(&self, c: u32) -> Vec<Coords> {
+        self.selected_near(self.coords(c), BOUNDARY_REACH)
+            .into_iter()
+            .filter(|&s| s != c)
+            .map(|s| self.coords(s))
+            .collect()
+    }
+}
+
+/// An active cube on the boundaries of two 3x3x3 regions: that of the
+/// selected cube whose list holds it, and those of the selected cubes at
+/// `regions`.
+#[derive(Debug, Clone)]
+pub(super) struct BoundaryCell {
+    cube: u32,
+    regions: Vec<Coords>,
+}
+
+fn add(p: Coords, d: Coords) -> Coords {
+    [p[0] + d[0], p[1] + d[1], p[2] + d[2]]
+}
+
+/// Offsets of the 124 cubes of the 5x5x5 region other than its centre, by
+/// increasing cube distance, then number of non-zero coordinates, then z, y, x.
+fn r5_offsets() -> Vec<Coords> {
+    let mut out = Vec::with_capacity(124);
+    for z in -2..=2i64 {
+        for y in -2..=2i64 {
+            for x in -2..=2i64 {
+                if [x, y, z] != [0, 0, 0] {
+                    out.push([x, y, z]);
+                }
+            }
+        }
+    }
+    let key = |d: &Coords| {
+        let dist = d.iter().map(|x| x.abs()).max().unwrap_or(0);
+        let nonzero = d.iter().filter(|&&x| x != 0).count();
+        (dist, nonzero)
+    };
+    out.sort_by_key(key);
+    out
+}
+
+/// Facets (bit `2 axis + side`) of the cube at `p` that lie on the boundary
+/// of the 3x3x3 region around the cube at `s`.
+pub(super) fn boundary_facets(p: Coords, s: Coords) -> u8 {
+    let mut mask = 0u8;
+    for a in 0..3 {
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        if (p[b] - s[b]).abs() > 1 || (p[c] - s[c]).abs() > 1 {
+            continue;
+        }
+        // Facet (a, 0) is the square at p[a]; facet (a, 1) the one at p[a] + 1.
+        // The region's boundary planes are at s[a] - 1 and s[a] + 2.
+        match p[a] - s[a] {
+            -1 | 2 => mask |= 1 << (2 * a),
+            -2 | 1 => mask |= 1 << (2 * a + 1),
+            _ => {}
+        }
+    }
+    mask
+}
+
+/// True when one facet of the cube at `p` lies on the boundary of the region
+/// around `s1` and a different facet on the boundary of the region around `s2`.
+pub(super) fn on_two_boundaries(p: Coords, s1: Coords, s2: Coords) -> bool {
+    let (m1, m2) = (boundary_facets(p, s1), boundary_facets(p, s2));
+    m1 != 0 && m2 != 0 && (m1 | m2).count_ones() >= 2
+}

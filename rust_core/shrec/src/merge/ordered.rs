@@ -1,0 +1,39 @@
+//! Ordered merging (section 8.1).
+
+use super::state::{Merger, Step, NEIGHBOUR_CLASSES};
+
+impl Merger<'_> {
+    /// One round of ordered merging: for the selected 0D cubes, first all
+    /// facet neighbours, then all edge neighbours, then all vertex
+    /// neighbours; then the same for the selected 1D cubes. Returns true when
+    /// some cube merged.
+    pub fn ordered_pass(&mut self) -> bool {
+        let mut changed = false;
+        let steps = [Step::Facet, Step::Edge, Step::Vertex];
+        for list in [self.zero_d.clone(), self.one_d.clone()] {
+            for (offsets, step) in NEIGHBOUR_CLASSES.into_iter().zip(steps) {
+                for &c in &list {
+                    if !self.should_run(c, step) {
+                        continue;
+                    }
+                    for &d in offsets {
+                        changed |= self.try_single(c, d);
+                    }
+                }
+            }
+        }
+        changed
+    }
+
+    /// Merge the unmerged active cube at offset `d` from `c` with `c` if it
+    /// passes every test.
+    fn try_single(&mut self, c: u32, d: [i64; 3]) -> bool {
+        match self.neighbour(c, d) {
+            Some(a) if self.is_free(a) && self.check(a, c).is_ok() => {
+                self.assign(a, c);
+                true
+            }
+            _ => false,
+        }
+    }
+}

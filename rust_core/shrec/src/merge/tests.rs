@@ -1,0 +1,730 @@
+//! Unit tests of section 8 on small hand-made inputs.
+//!
+//! Most cases use the box field `max(|x-5.5|, |y-5.5|, |z-5.5|) = 3` on a
+//! 12^3 grid: the box spans [2.5, 8.5]^3, its faces cut the cubes with index
+//! 2 and 8, every active cube has one vertex and a face cube's vertex sits at
+//! its centre on the face. The ambiguous-facet cases use fields of +-1 values.
+
+use super::checks::{lies_between, Reject};
+use super::distortion::{normal_ok, orientation_ok, small_angle_ok};
+use super::extended::{boundary_facets, on_two_boundaries};
+use super::state::Merger;
+use super::*;
+use crate::features::{CubeState, IsoVertex, Selection};
+use crate::mesh::FeatureKind;
+use crate::volume::Volume;
+
+fn field(dims: [usize; 3], f: impl Fn([f64; 3]) -> f64) -> Volume {
+    let g = Grid::new(dims, [1.0; 3], [0.0; 3]).unwrap();
+    let mut v = Vec::with_capacity(g.num_vertices());
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                v.push(f(g.position(i, j, k)) as f32);
+            }
+        }
+    }
+    Volume::new(g, v).unwrap()
+}
+
+fn box_volume() -> Volume {
+    field([12; 3], |p| {
+        p.iter().map(|x| (x - 5.5).abs()).fold(0.0, f64::max)
+    })
+}
+
+/// -1 everywhere except +1 at the listed grid vertices.
+fn spikes(dims: [usize; 3], positive: &[[usize; 3]]) -> Volume {
+    field(dims, |p| {
+        let q = p.map(|x| x.round() as usize);
+        if positive.contains(&q) {
+            1.0
+        } else {
+            -1.0
+        }
+    })
+}
+
+/// Everything merging reads, owned, with helpers to build a selection.
+struct Fixture {
+    volume: Volume,
+    scan: CubeScan,
+    dual: DualVertices,
+    isov: Vec<IsoVertex>,
+    selection: Selection,
+    positions: Vec<[f64; 3]>,
+}
+
+impl Fixture {
+    /// Vertices at the centroid of their own edge crossings; every cube smooth,
+    /// located at the mean of its vertices; nothing selected.
+    fn new(volume: Volume, iso: f64) -> Self {
+        let scan = CubeScan::new(&volume, iso);
+        let dual = DualVertices::new(volume.grid(), &scan, true).unwrap();
+        let positions = dual.centroids(&volume, &scan, iso);
+        let isov = (0..scan.active.len())
+            .map(|a| {
+                let first = dual.first_vertex[a] as usize;
+                let n = dual.entry(&scan, a).num_vertices();
+                let mut m = [0.0; 3];
+                for p in &positions[first..first + n] {
+                    for t in 0..3 {
+                        m[t] += p[t] / n as f64;
+                    }
+                }
+                IsoVertex {
+                    location: m,
+                    kind: FeatureKind::Smooth,
+                    sharp_line: None,
+                    centroid: m,
+                }
+            })
+            .collect();
+        let selection = Selection {
+            state: vec![CubeState::Free; scan.active.len()],
+            order: Vec::new(),
+        };
+        Self {
+            volume,
+            scan,
+            dual,
+            isov,
+            selection,
+            positions,
+        }
+    }
+
+    fn boxed() -> Self {
+        Self::new(box_volume(), 3.0)
+    }
+
+    /// Active index of cube (i, j, k).
+    fn at(&self, p: [usize; 3]) -> u32 {
+        let g = self.volume.grid();
+        self.scan
+            .active_index(g.cube_index(p[0], p[1], p[2]))
+            .unwrap_or_else(|| panic!("cube {p:?} is not active")) as u32
+    }
+
+    /// Select cube `p` with the given kind and location; its free active
+    /// neighbours become covered by it.
+    fn select(&mut self, p: [usize; 3], kind: FeatureKind, location: [f64; 3]) -> u32 {
+        let c = self.at(p);
+        self.isov[c as usize].kind = kind;
+        self.isov[c as usize].location = location;
+        self.selection.state[c as usize] = CubeState::Selected;
+        self.selection.order.push(c);
+        for d in [-1i64, 0, 1] {
+            for e in [-1i64, 0, 1] {
+                for f in [-1i64, 0, 1] {
+                    let q = [p[0] as i64 + d, p[1] as i64 + e, p[2] as i64 + f];
+                    let cd = self.volume.grid().cube_dims();
+                    if (0..3).any(|t| q[t] < 0 || q[t] >= cd[t] as i64) {
+                        continue;
+                    }
+                    let g = self.volume.grid();
+                    let cube = g.cube_index(q[0] as usize, q[1] as usize, q[2] as usize);
+                    if let Some(a) = self.scan.active_index(cube) {
+                        if self.selection.state[a] == CubeState::Free {
+                            self.selection.state[a] = CubeState::Covered { by: c };
+                        }
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// Select cube `p` as a 1D cube located at its centre.
+    fn select_1d(&mut self, p: [usize; 3]) -> u32 {
+        let centre = p.map(|x| x as f64 + 0.5);
+        self.select(p, FeatureKind::Edge, centre)
+    }
+
+    fn vertex(&self, p: [usize; 3]) -> usize {
+        self.dual.first_vertex[self.at(p) as usize] as usize
+    }
+
+    fn input(&self) -> MergeInput<'_> {
+        MergeInput {
+            grid: self.volume.grid(),
+            scan: &self.scan,
+            dual: &self.dual,
+            isov: &self.isov,
+            selection: &self.selection,
+            vertex_positions: &self.positions,
+        }
+    }
+
+    fn merger(&self) -> Merger<'_> {
+        Merger::new(self.input(), &MergeParams::default())
+    }
+
+    fn merge(&self, params: &MergeParams) -> MergeMap {
+        merge(&self.input(), params)
+    }
+}
+
+#[test]
+fn defaults_are_the_paper_values() {
+    let p = MergeParams::default();
+    assert_eq!(p.min_triangle_angle_deg, 5.0);
+    assert_eq!(p.max_normal_change_deg, 30.0);
+    assert!(p.extended && p.pair_merging && p.triple_merging);
+    let back: MergeParams = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+    assert_eq!(back, p);
+    let partial: MergeParams = serde_json::from_str(r#"{"extended": false}"#).unwrap();
+    assert!(!partial.extended && partial.pair_merging);
+}
+
+#[test]
+fn connection_directly_or_through_a_merged_cube() {
+    // A selected cube on the box edge along z (x = y = 2.5).
+    let mut fx = Fixture::boxed();
+    let c = fx.select_1d([2, 2, 5]);
+    let (next, far) = (fx.at([2, 2, 6]), fx.at([2, 2, 7]));
+    let mut m = fx.merger();
+    assert_eq!(m.test_connection(next, c), Ok(()));
+    assert_eq!(m.test_connection(far, c), Err(Reject::NotConnected));
+    assert_eq!(m.check(far, c), Err(Reject::NotConnected));
+    // Once (2,2,6) is merged with c, (2,2,7) shares an active facet with it.
+    m.assign(next, c);
+    assert_eq!(m.test_connection(far, c), Ok(()));
+    // A cube inside the box shares no active facet or edge with anything.
+    let face = fx.at([3, 3, 2]);
+    assert_eq!(m.test_connection(face, c), Err(Reject::NotConnected));
+}
+
+#[test]
+fn manifold_test_needs_a_quad_with_both_selected_cubes() {
+    // On the face z = 2.5: c at (4,4), c' at (6,6), candidate (5,5).
+    let mut fx = Fixture::boxed();
+    let c = fx.select_1d([4, 4, 2]);
+    let c2 = fx.select_1d([6, 6, 2]);
+    let a = fx.at([5, 5, 2]);
+
+    // c and c' not connected to each other: no constraint.
+    let m = fx.merger();
+    assert!(!m.selected_connected(c, c2));
+    assert_eq!(m.test_manifold(a, c), Ok(()));
+
+    // Connected through (5,4) -> c and (6,5) -> c', which lie around the
+    // grid edge x = 6, y = 5 of the candidate: the quad there has vertices in
+    // a, c and c', so merging only collapses it.
+    let mut m = fx.merger();
+    m.assign(fx.at([5, 4, 2]), c);
+    m.assign(fx.at([6, 5, 2]), c2);
+    assert!(m.selected_connected(c, c2) && m.selected_connected(c2, c));
+    assert_eq!(m.test_manifold(a, c), Ok(()));
+    // The same link through a tentative mapping (while a pair is tested).
+    let mut m = fx.merger();
+    m.assign(fx.at([6, 5, 2]), c2);
+    assert!(!m.selected_connected(c, c2));
+    m.assign_tentative(fx.at([5, 4, 2]), c);
+    assert!(m.selected_connected(c, c2) && m.selected_connected(c2, c));
+    m.clear_tentative();
+    assert!(!m.selected_connected(c, c2));
+
+    // Connected away from the candidate, through (4,6) -> c and (5,7) -> c':
+    // merging a with c would add a second c-c' connection (figure 16(b)).
+    let mut m = fx.merger();
+    for p in [[4, 5, 2], [4, 6, 2]] {
+        m.assign(fx.at(p), c);
+    }
+    m.assign(fx.at([5, 7, 2]), c2);
+    assert!(m.selected_connected(c, c2));
+    assert_eq!(m.connected_selected(a), vec![c.min(c2), c.max(c2)]);
+    assert_eq!(m.test_manifold(a, c), Err(Reject::Manifold));
+    assert_eq!(m.check(a, c), Err(Reject::Manifold));
+}
+
+#[test]
+fn between_test_prefers_the_middle_selected_cube() {
+    // Three selected cubes along the box edge x = y = 2.5, candidate (3,2,5)
+    // beside the middle one and connected to the outer ones through merged
+    // cubes (figure 16(a)).
+    let build = |first_kind: FeatureKind| {
+        let mut fx = Fixture::boxed();
+        let s1 = fx.select([2, 2, 3], first_kind, [2.5, 2.5, 3.5]);
+        let s2 = fx.select_1d([2, 2, 5]);
+        let s3 = fx.select_1d([2, 2, 7]);
+        (fx, s1, s2, s3)
+    };
+    let (fx, s1, s2, s3) = build(FeatureKind::Edge);
+    let a = fx.at([3, 2, 5]);
+    let mut m = fx.merger();
+    m.assign(fx.at([2, 2, 4]), s1);
+    m.assign(fx.at([2, 2, 6]), s3);
+    assert_eq!(m.connected_selected(a).len(), 3);
+    assert_eq!(m.test_between(a, s2), Ok(()));
+    assert_eq!(m.test_between(a, s1), Err(Reject::NotBetween));
+    assert_eq!(m.test_between(a, s3), Err(Reject::NotBetween));
+
+    // The test concerns 1D cubes: with s1 a 0D cube it neither applies to
+    // merging with s1 nor counts as a third 1D cube for s3.
+    let (fx, s1, _, s3) = build(FeatureKind::Corner);
+    let mut m = fx.merger();
+    m.assign(fx.at([2, 2, 4]), s1);
+    m.assign(fx.at([2, 2, 6]), s3);
+    assert_eq!(m.test_between(a, s1), Ok(()));
+    assert_eq!(m.test_between(a, s3), Ok(()));
+
+    assert!(lies_between([0, 0, 1], [0, 0, 0], [0, 0, 2]));
+    assert!(lies_between([1, 1, 0], [0, 0, 0], [2, 3, 0]));
+    assert!(!lies_between([2, 0, 0], [0, 0, 0], [2, 3, 0]), "a corner");
+    assert!(!lies_between([3, 1, 0], [0, 0, 0], [2, 3, 0]), "outside");
+}
+
+/// Selected c at (4,4,2) on the face z = 2.5, candidate (5,4,2). All other
+/// cubes are covered except (6,3,2) and (6,4,2), so exactly one triangle is
+/// tested: (w~, w(6,3), w(6,4)), around the grid edge x = 6, y = 4.
+fn one_triangle(w: [f64; 3], tilde: Option<[f64; 3]>) -> (Fixture, u32, u32) {
+    let mut fx = Fixture::boxed();
+    let c = fx.select(
+        [4, 4, 2],
+        FeatureKind::Edge,
+        [0.0; 3], // replaced below
+    );
+    fx.isov[c as usize].location = w;
+    for s in fx.selection.state.iter_mut() {
+        if *s == CubeState::Free {
+            *s = CubeState::Covered { by: c };
+        }
+    }
+    for p in [[6, 3, 2], [6, 4, 2]] {
+        let a = fx.at(p);
+        fx.selection.state[a as usize] = CubeState::Free;
+    }
+    let a = fx.at([5, 4, 2]);
+    if let Some(t) = tilde {
+        let v = fx.vertex([5, 4, 2]);
+        fx.positions[v] = t;
+    }
+    (fx, a, c)
+}
+
+#[test]
+fn distortion_tests_look_only_at_triangles_with_free_cubes() {
+    let (fx, a, _) = one_triangle([4.5, 4.5, 2.5], None);
+    let tris = fx.merger().test_triangles(a);
+    assert_eq!(tris.len(), 1);
+    assert_eq!(tris[0].tilde, [5.5, 4.5, 2.5]);
+    assert_eq!(tris[0].w1, [6.5, 3.5, 2.5]);
+    assert_eq!(tris[0].w2, [6.5, 4.5, 2.5]);
+    assert_eq!(tris[0].axis, 2);
+}
+
+#[test]
+fn small_angle_test() {
+    // w at the centre of c: angles 63 and 90 degrees.
+    let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], None);
+    assert_eq!(fx.merger().test_small_angle(a, c), Ok(()));
+    assert_eq!(fx.merger().check(a, c), Ok(()));
+    // w almost on the line through w(6,3) and w(6,4): about 1.1 degrees at w(6,3).
+    let (fx, a, c) = one_triangle([6.45, 6.0, 2.5], None);
+    assert_eq!(fx.merger().test_small_angle(a, c), Err(Reject::SmallAngle));
+    assert_eq!(fx.merger().check(a, c), Err(Reject::SmallAngle));
+
+    let (p, q) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+    let min = 5f64.to_radians();
+    assert!(small_angle_ok([0.5, 1.0, 0.0], p, q, min));
+    assert!(
+        !small_angle_ok([5.0, 0.3, 0.0], p, q, min),
+        "3.4 degrees at q"
+    );
+    assert!(!small_angle_ok(p, p, q, min), "degenerate");
+}
+
+#[test]
+fn fold_test_passes_with_either_the_normal_or_the_orientation_test() {
+    let tri = |fx: &Fixture, a| fx.merger().test_triangles(a)[0];
+
+    // Flat: both parts pass.
+    let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], None);
+    let t = tri(&fx, a);
+    let w = fx.isov[c as usize].location;
+    assert!(normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
+    assert!(orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
+    assert_eq!(fx.merger().test_fold(a, c), Ok(()));
+
+    // w beyond the segment w(6,3) w(6,4): the triangle flips, both fail.
+    let (fx, a, c) = one_triangle([7.5, 4.0, 2.5], None);
+    assert_eq!(fx.merger().test_small_angle(a, c), Ok(()));
+    assert_eq!(fx.merger().test_fold(a, c), Err(Reject::Fold));
+    assert_eq!(fx.merger().check(a, c), Err(Reject::Fold));
+
+    // Normal test only: the unmerged triangle already stands almost upright
+    // and leans the wrong way; w keeps its normal within 16 degrees although
+    // the projection onto the plane z = const turns the other way.
+    let (fx, a, c) = one_triangle([6.6, 4.0, 3.5], Some([6.7, 4.0, 3.0]));
+    let t = tri(&fx, a);
+    let w = fx.isov[c as usize].location;
+    assert!(normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
+    assert!(!orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
+    assert_eq!(fx.merger().test_fold(a, c), Ok(()));
+
+    // Orientation test only: the unmerged vertex is far off the face (normal
+    // 63 degrees from the merged one), but the merged triangle turns like the
+    // cubes around the edge.
+    let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], Some([5.5, 4.5, 4.5]));
+    let t = tri(&fx, a);
+    let w = fx.isov[c as usize].location;
+    assert!(!normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
+    assert!(orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
+    assert_eq!(fx.merger().test_fold(a, c), Ok(()));
+
+    // With the orientation failing too, the same tilted vertex is a fold.
+    let (fx, a, c) = one_triangle([6.6, 4.0, 3.5], Some([5.5, 4.5, 4.5]));
+    assert_eq!(fx.merger().test_fold(a, c), Err(Reject::Fold));
+}
+
+/// Two positive vertices (2,1,1) and (2,2,2) on a diagonal of the facet x = 2
+/// shared by A = (1,1,1) and B = (2,1,1). Each cube alone would have one
+/// vertex, so the manifold rule gives both the complementary configuration:
+/// two vertices each. The selected cube is (1,0,0), which covers A and B and
+/// touches only one vertex of each.
+fn ambiguous_pair() -> (Fixture, u32, u32, u32) {
+    let mut fx = Fixture::new(spikes([5; 3], &[[2, 1, 1], [2, 2, 2]]), 0.0);
+    let (a, b) = (fx.at([1, 1, 1]), fx.at([2, 1, 1]));
+    assert!(fx.dual.flipped[a as usize] && fx.dual.flipped[b as usize]);
+    assert_eq!(fx.dual.entry(&fx.scan, a as usize).num_vertices(), 2);
+    assert_eq!(fx.dual.entry(&fx.scan, b as usize).num_vertices(), 2);
+    let c = fx.select([1, 0, 0], FeatureKind::Corner, [2.0, 1.0, 1.0]);
+    (fx, a, b, c)
+}
+
+#[test]
+fn ambiguous_facet_test_and_per_vertex_connection() {
+    let (fx, a, b, c) = ambiguous_pair();
+    let mut m = fx.merger();
+    assert_eq!(m.test_ambiguous_facets(a, c), Err(Reject::AmbiguousFacet));
+    assert_eq!(m.test_ambiguous_facets(b, c), Err(Reject::AmbiguousFacet));
+    // A touches c with one of its two vertices only: connected as a cube, but
+    // merging would pinch its other sheet into c's vertex.
+    assert!(m.connected(a, c));
+    assert_eq!(m.connected_mask(a, c).count_ones(), 1);
+    assert_eq!(m.test_connection(a, c), Err(Reject::NotConnected));
+    // With B merged with c, both tests accept A.
+    m.assign(b, c);
+    assert_eq!(m.test_ambiguous_facets(a, c), Ok(()));
+    assert_eq!(m.test_connection(a, c), Ok(()));
+    // Merged with another selected cube does not count.
+    let mut m = fx.merger();
+    let other = fx.at([2, 2, 2]);
+    m.assign(b, other);
+    assert_eq!(m.test_ambiguous_facets(a, c), Err(Reject::AmbiguousFacet));
+    // One-vertex cubes are not constrained.
+    let single = fx.at([2, 0, 0]);
+    assert_eq!(m.num_vertices(single), 1);
+    assert_eq!(m.test_ambiguous_facets(single, c), Ok(()));
+}
+
+#[test]
+fn pair_merging_resolves_an_ambiguous_facet_deadlock() {
+    let (fx, a, b, c) = ambiguous_pair();
+    let single_only = MergeParams {
+        pair_merging: false,
+        triple_merging: false,
+        extended: false,
+        ..MergeParams::default()
+    };
+    let map = fx.merge(&single_only);
+    assert_eq!(map.target[a as usize], None);
+    assert_eq!(map.target[b as usize], None);
+    // The rest of the blob around (2,1,1) merged one cube at a time.
+    assert_eq!(map.target[fx.at([2, 0, 0]) as usize], Some(c));
+
+    let with_pairs = MergeParams {
+        pair_merging: true,
+        ..single_only
+    };
+    let map = fx.merge(&with_pairs);
+    assert_eq!(map.target[a as usize], Some(c));
+    assert_eq!(map.target[b as usize], Some(c));
+}
+
+/// X = (1,1,1) shares ambiguous facets with Y = (2,1,1) and Z = (1,2,1); all
+/// three have two vertices and lie around the grid edge x = y = 2. The
+/// selected cube is W = (2,2,1), the fourth cube around that edge.
+fn ambiguous_triple() -> (Fixture, [u32; 3], u32) {
+    let positive = [
+        [1, 1, 1],
+        [2, 1, 1],
+        [1, 2, 1],
+        [2, 2, 2],
+        [3, 1, 1],
+        [3, 2, 1],
+        [3, 1, 2],
+        [3, 2, 2],
+        [1, 3, 1],
+        [2, 3, 1],
+        [1, 3, 2],
+        [2, 3, 2],
+    ];
+    let mut fx = Fixture::new(spikes([6; 3], &positive), 0.0);
+    let xyz = [fx.at([1, 1, 1]), fx.at([2, 1, 1]), fx.at([1, 2, 1])];
+    for &g in &xyz {
+        assert_eq!(fx.dual.entry(&fx.scan, g as usize).num_vertices(), 2);
+    }
+    let w = fx.at([2, 2, 1]);
+    let loc = fx.isov[w as usize].location;
+    let c = fx.select([2, 2, 1], FeatureKind::Corner, loc);
+    (fx, xyz, c)
+}
+
+#[test]
+fn triple_merging_resolves_what_pairs_cannot() {
+    let (fx, [x, y, z], c) = ambiguous_triple();
+    {
+        let m = fx.merger();
+        assert_eq!(m.test_ambiguous_facets(x, c), Err(Reject::AmbiguousFacet));
+    }
+    let no_triples = MergeParams {
+        triple_merging: false,
+        ..MergeParams::default()
+    };
+    let map = fx.merge(&no_triples);
+    for g in [x, y, z] {
+        assert_eq!(map.target[g as usize], None, "cube {g} without triples");
+    }
+    // Why: X needs both Y and Z merged (test 6), Y and Z each need X.
+    let mut m = fx.merger();
+    for (a, t) in map.target.iter().enumerate() {
+        if let Some(t) = *t {
+            if t as usize != a {
+                m.assign(a as u32, t);
+            }
+        }
+    }
+    for (g, h) in [(x, y), (x, z), (y, z), (z, y)] {
+        m.assign_tentative(h, c);
+        assert_eq!(m.check(g, c), Err(Reject::AmbiguousFacet), "{g} with {h}");
+        m.clear_tentative();
+    }
+    m.assign_tentative(y, c);
+    m.assign_tentative(z, c);
+    assert_eq!(m.check(x, c), Ok(()));
+    let map = fx.merge(&MergeParams::default());
+    for g in [x, y, z] {
+        assert_eq!(map.target[g as usize], Some(c), "cube {g} with triples");
+    }
+}
+
+#[test]
+fn ordered_merging_prefers_facet_neighbours() {
+    // On the face z = 2.5, (5,5) shares an edge with c1 = (4,4) (selected
+    // first) and a facet with c2 = (6,5).
+    let mut fx = Fixture::boxed();
+    let c1 = fx.select_1d([4, 4, 2]);
+    let c2 = fx.select_1d([6, 5, 2]);
+    let a = fx.at([5, 5, 2]);
+    assert_eq!(
+        fx.selection.state[a as usize],
+        CubeState::Covered { by: c1 }
+    );
+    let map = fx.merge(&MergeParams::default());
+    assert_eq!(map.target[a as usize], Some(c2));
+    assert_eq!(map.target[fx.at([5, 4, 2]) as usize], Some(c1));
+    assert_eq!(map.target[c1 as usize], Some(c1));
+    assert_eq!(map.target[c2 as usize], Some(c2));
+    // MergeSharp takes the first covering cube instead.
+    assert_eq!(merge_mergesharp(&fx.input()).target[a as usize], Some(c1));
+}
+
+#[test]
+fn zero_d_neighbours_merge_before_one_d_neighbours() {
+    // (5,5) shares a facet with both; the 1D cube c1 was selected first, but
+    // the 0D cube c2 takes its neighbours first.
+    let mut fx = Fixture::boxed();
+    let c1 = fx.select_1d([4, 5, 2]);
+    let c2 = fx.select([6, 5, 2], FeatureKind::Corner, [6.5, 5.5, 2.5]);
+    let a = fx.at([5, 5, 2]);
+    let map = fx.merge(&MergeParams::default());
+    assert_eq!(map.target[a as usize], Some(c2));
+    assert_eq!(map.target[fx.at([3, 5, 2]) as usize], Some(c1));
+}
+
+#[test]
+fn extended_merging_fills_the_gap_between_two_regions() {
+    // Selected cubes (2,2,3) and (2,2,7) on the box edge x = y = 2.5 are in a
+    // (4,0,0) configuration: the cubes with z = 5 are covered by neither, and
+    // each has its z = 5 facet on the boundary of one 3x3x3 region and its
+    // z = 6 facet on the boundary of the other.
+    let mut fx = Fixture::boxed();
+    let c1 = fx.select([2, 2, 3], FeatureKind::Edge, [2.5, 2.5, 3.5]);
+    let _c2 = fx.select([2, 2, 7], FeatureKind::Edge, [2.5, 2.5, 7.5]);
+    let gap = [fx.at([2, 2, 5]), fx.at([3, 2, 5]), fx.at([2, 3, 5])];
+    for &g in &gap {
+        assert_eq!(fx.selection.state[g as usize], CubeState::Free);
+    }
+    let plain = MergeParams {
+        extended: false,
+        ..MergeParams::default()
+    };
+    let map = fx.merge(&plain);
+    assert_eq!(map.target[fx.at([2, 2, 4]) as usize], Some(c1));
+    for &g in &gap {
+        assert_eq!(map.target[g as usize], None);
+    }
+    let map = fx.merge(&MergeParams::default());
+    for &g in &gap {
+        assert_eq!(map.target[g as usize], Some(c1), "gap cube {g}");
+    }
+    // Nothing beyond the 5x5x5 regions moves.
+    assert_eq!(map.target[fx.at([4, 2, 5]) as usize], None);
+}
+
+#[test]
+fn boundary_facets_of_the_3x3x3_region() {
+    let s = [10, 10, 10];
+    // Inside the region, on its low x face: facet 0 (x side 0).
+    assert_eq!(boundary_facets([9, 10, 10], s), 0b1);
+    // Outside, touching the high x face from beyond: facet 0 too.
+    assert_eq!(boundary_facets([12, 11, 9], s), 0b1);
+    // A corner cube of the region shows three facets.
+    assert_eq!(boundary_facets([11, 9, 11], s), 0b10_01_10);
+    // The centre and a cube two layers out along a diagonal show none.
+    assert_eq!(boundary_facets(s, s), 0);
+    assert_eq!(boundary_facets([12, 12, 10], s), 0);
+    // Between two regions four apart along x: facets 0 and 1.
+    assert!(on_two_boundaries([12, 10, 10], [10, 10, 10], [14, 10, 10]));
+    // A single shared facet is not enough.
+    assert!(!on_two_boundaries([12, 10, 10], [10, 10, 10], [10, 10, 10]));
+}
+
+#[test]
+fn mergesharp_merges_with_the_first_covering_cube() {
+    let mut fx = Fixture::boxed();
+    let c1 = fx.select_1d([2, 2, 4]);
+    let c2 = fx.select_1d([2, 2, 6]);
+    let map = merge_mergesharp(&fx.input());
+    for (a, state) in fx.selection.state.iter().enumerate() {
+        let expected = match *state {
+            CubeState::Free => None,
+            CubeState::Selected => Some(a as u32),
+            CubeState::Covered { by } => Some(by),
+        };
+        assert_eq!(map.target[a], expected);
+    }
+    // The cube between both regions goes to the one selected first.
+    assert_eq!(map.target[fx.at([2, 2, 5]) as usize], Some(c1));
+    assert_eq!(map.target[fx.at([2, 2, 7]) as usize], Some(c2));
+    assert_eq!(map.target[fx.at([2, 2, 8]) as usize], None);
+}
+
+/// The 8 corners of the box as 0D cubes and the middle cube of each of its 12
+/// edges as a 1D cube, all located exactly on the feature.
+fn box_with_features() -> Fixture {
+    let mut fx = Fixture::boxed();
+    let ends = [2usize, 8];
+    let at = |i: usize| if i == 2 { 2.5 } else { 8.5 };
+    for &i in &ends {
+        for &j in &ends {
+            for &k in &ends {
+                fx.select([i, j, k], FeatureKind::Corner, [at(i), at(j), at(k)]);
+            }
+        }
+    }
+    for &i in &ends {
+        for &j in &ends {
+            fx.select([5, i, j], FeatureKind::Edge, [5.5, at(i), at(j)]);
+            fx.select([i, 5, j], FeatureKind::Edge, [at(i), 5.5, at(j)]);
+            fx.select([i, j, 5], FeatureKind::Edge, [at(i), at(j), 5.5]);
+        }
+    }
+    fx
+}
+
+#[test]
+fn result_does_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let fx = box_with_features();
+                (fx.merge(&MergeParams::default()), fx.selection.clone())
+            })
+    };
+    let (one, selection) = run(1);
+    let (two, _) = run(2);
+    assert_eq!(one, two);
+    // Every covered cube of this clean box merges.
+    for (a, state) in selection.state.iter().enumerate() {
+        if *state != CubeState::Free {
+            assert!(one.target[a].is_some(), "covered cube {a} unmerged");
+        }
+    }
+}
+
+/// Deterministic noise inside, large values on the grid boundary: every
+/// configuration and cubes with up to four vertices occur.
+fn noise(seed: u64, n: usize) -> Volume {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let g = Grid::new([n; 3], [1.0; 3], [0.0; 3]).unwrap();
+    let mut v = Vec::new();
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let r = (s >> 11) as f64 / (1u64 << 53) as f64;
+                v.push(if g.is_boundary_vertex(i, j, k) {
+                    1.0
+                } else {
+                    r as f32
+                });
+            }
+        }
+    }
+    Volume::new(g, v).unwrap()
+}
+
+#[test]
+fn invariants_hold_on_noise() {
+    for seed in 1..4u64 {
+        let mut fx = Fixture::new(noise(seed, 12), 0.5);
+        assert!((0..fx.scan.active.len()).any(|a| fx.dual.entry(&fx.scan, a).num_vertices() >= 3));
+        // A well-spaced selection: every fifth free cube, alternately 0D and 1D,
+        // located up to 0.6 outside the cube centre.
+        let g = *fx.volume.grid();
+        for a in (0..fx.scan.active.len()).step_by(5) {
+            if fx.selection.state[a] != CubeState::Free {
+                continue;
+            }
+            let p = g.cube_coords(fx.scan.active[a]);
+            let wobble = |t: usize| ((a * 7 + t * 13) % 11) as f64 / 10.0 - 0.1;
+            let loc = [0, 1, 2].map(|t| p[t] as f64 + wobble(t));
+            let kind = if a % 2 == 0 {
+                FeatureKind::Corner
+            } else {
+                FeatureKind::Edge
+            };
+            fx.select(p, kind, loc);
+        }
+        for params in [
+            MergeParams::default(),
+            MergeParams {
+                extended: false,
+                ..MergeParams::default()
+            },
+        ] {
+            let map = fx.merge(&params);
+            let m = fx.merger();
+            let reach = if params.extended { 2 } else { 1 };
+            for (a, t) in map.target.iter().enumerate() {
+                let a = a as u32;
+                if fx.selection.state[a as usize] == CubeState::Selected {
+                    assert_eq!(*t, Some(a));
+                } else if let Some(t) = *t {
+                    assert_eq!(fx.selection.state[t as usize], CubeState::Selected);
+                    assert!(m.cube_distance(a, t) <= reach, "seed {seed}: {a} -> {t}");
+                }
+            }
+            assert_eq!(map, fx.merge(&params), "repeatable");
+            assert_eq!(map, merge_with(&fx.input(), &params, false), "skipping");
+        }
+    }
+}
