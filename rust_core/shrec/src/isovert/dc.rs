@@ -1,7 +1,7 @@
 //! The plain dual contouring baseline ("dc"): one SVD vertex per cube, no
 //! swapping, plane locations, selection or merging.
 
-use super::locate::{cube_centroid, locate_from_planes};
+use super::locate::{cube_centroid, locate_in_world_metric};
 use super::{cube_low, distance_outside, IsovertParams};
 use crate::dual::DualVertices;
 use crate::error::Result;
@@ -51,7 +51,8 @@ pub fn dual_contouring_positions(
                 }
                 let low = cube_low(grid, cube);
                 let centroid = cube_centroid(volume, cube, params.isovalue);
-                let v = locate_from_planes(planes, low, centroid, params);
+                let v =
+                    locate_in_world_metric(planes, low, centroid, params, volume.grid().spacing());
                 let location = if distance_outside(low, v.location) <= params.max_outside {
                     v.location
                 } else {

@@ -44,11 +44,97 @@ pub fn compute_isovertices(
                 }
                 let low = cube_low(volume.grid(), cube);
                 let centroid = cube_centroid(volume, cube, params.isovalue);
-                locate_from_planes(planes, low, centroid, params)
+                locate_in_world_metric(planes, low, centroid, params, volume.grid().spacing())
             },
         )
         .collect();
     Ok(out)
+}
+
+/// [`locate_from_planes`] with the fit done in world proportions.
+///
+/// The planes, centroid and cube come in unit-grid coordinates, where an
+/// anisotropic spacing stretches the angles between normals: two world
+/// normals 23 degrees apart in z become 53 degrees apart when z is 2.5 times
+/// coarser, and a smoothly curved patch is then taken for a sharp edge.
+/// Whether normals are one, two or three distinct directions is a property
+/// of the surface, so the fit runs in coordinates `spacing * q` (world up to
+/// the origin), and only the containment tests and the L-infinity closest
+/// point, which are about the cube, stay in unit-grid coordinates (10.1).
+pub fn locate_in_world_metric(
+    planes: &[GradientPlane],
+    low: [f64; 3],
+    centroid: [f64; 3],
+    params: &IsovertParams,
+    spacing: [f64; 3],
+) -> IsoVertex {
+    if spacing == [1.0; 3] {
+        return locate_from_planes(planes, low, centroid, params);
+    }
+    let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
+    let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
+    let world: Vec<GradientPlane> = planes
+        .iter()
+        .map(|p| GradientPlane {
+            vertex: p.vertex,
+            position: to_w(p.position),
+            gradient: to_g(p.gradient),
+            offset: p.offset,
+        })
+        .collect();
+    let centre = centre_of(low);
+    let smooth_at_centroid = IsoVertex {
+        location: centroid,
+        kind: FeatureKind::Smooth,
+        sharp_line: None,
+        centroid,
+    };
+    let Some(svd) = PlaneSvd::new(
+        &world,
+        to_w(centre),
+        params.normalize_gradients,
+        params.singular_value_threshold,
+    ) else {
+        return smooth_at_centroid;
+    };
+    let phi = |q: [f64; 3]| to_g(svd.phi(to_w(q)));
+    let (location, kind, sharp_line) = match svd.num_large() {
+        1 => (phi(centroid), FeatureKind::Smooth, None),
+        2 => {
+            let d = to_g(svd.line_direction());
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let dir = [d[0] / n, d[1] / n, d[2] / n];
+            let p0 = phi(centroid);
+            let location = if contains(low, p0) {
+                p0
+            } else {
+                let p1 = phi(centre);
+                if contains(low, p1) {
+                    p1
+                } else {
+                    linf_closest_point_on_line(p1, dir, centre)
+                }
+            };
+            (
+                location,
+                FeatureKind::Edge,
+                Some(Line {
+                    point: location,
+                    dir,
+                }),
+            )
+        }
+        _ => (phi(centre), FeatureKind::Corner, None),
+    };
+    if !location.iter().all(|x| x.is_finite()) {
+        return smooth_at_centroid;
+    }
+    IsoVertex {
+        location,
+        kind,
+        sharp_line,
+        centroid,
+    }
 }
 
 /// Sections 6.1 and 6.2 for one cube (lowest corner `low`, unit grid) from

@@ -45,7 +45,7 @@ pub mod swap;
 
 pub use dc::dual_contouring_positions;
 pub use linf::{linf_closest_point_on_line, linf_distance};
-pub use locate::{compute_isovertices, locate_from_planes};
+pub use locate::{compute_isovertices, locate_from_planes, locate_in_world_metric};
 pub use planes::plane_locations;
 pub use recompute::recompute_after_selection;
 pub use svd::PlaneSvd;
