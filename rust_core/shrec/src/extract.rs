@@ -5,8 +5,8 @@ use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
 use crate::features::CubeState;
 use crate::isovert::{
-    compute_isovertices, dual_contouring_positions, locate_isovertices, recompute_after_selection,
-    IsovertParams,
+    compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
+    locate_isovertices, recompute_after_selection, IsovertParams,
 };
 use crate::marching_cubes::marching_cubes;
 use crate::merge::{merge, merge_mergesharp, MergeInput, MergeParams};
@@ -318,6 +318,11 @@ fn sharp(
     stages.stats.edge_cubes = isov.iter().filter(|v| v.kind == FeatureKind::Edge).count();
     stages.done("vertex locations", 0.4)?;
 
+    let isov = if shrec {
+        corners_to_containing_cubes(grid, scan, &isov)
+    } else {
+        isov
+    };
     let selection = if shrec {
         select_feature_cubes(grid, scan, &isov, &params.select)
     } else {

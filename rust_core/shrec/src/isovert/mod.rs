@@ -35,6 +35,7 @@ use crate::grid::Grid;
 use crate::scan::CubeScan;
 use serde::{Deserialize, Serialize};
 
+pub mod corners;
 pub mod dc;
 pub mod linf;
 pub mod locate;
@@ -43,6 +44,7 @@ pub mod recompute;
 pub mod svd;
 pub mod swap;
 
+pub use corners::corners_to_containing_cubes;
 pub use dc::dual_contouring_positions;
 pub use linf::{linf_closest_point_on_line, linf_distance};
 pub use locate::{compute_isovertices, locate_from_planes, locate_in_world_metric};
