@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the example needs, builds shrec, generates a TwoCubes volume
-# with exact gradients and its ideal mesh, extracts it with both baselines and
-# prints the quality figures of each mesh.
+# with exact gradients and its ideal mesh, extracts it with SHREC and two
+# baselines and prints the quality figures of each mesh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
@@ -14,7 +14,7 @@ shrec=target/release/shrec
 out=${OUT:-example-out}
 mkdir -p "$out"
 $shrec gen twocubes --seed 1 -o "$out/twocubes.nrrd" --grad-out "$out/twocubes-grad.nrrd" --ideal-out "$out/twocubes-ideal.ply"
-for m in mc dualmc; do
+for m in shrec dualmc mc; do
   $shrec extract "$out/twocubes.nrrd" --grad "$out/twocubes-grad.nrrd" --method $m -o "$out/twocubes-$m.ply"
   $shrec eval "$out/twocubes-$m.ply" --ideal "$out/twocubes-ideal.ply" --volume "$out/twocubes.nrrd"
 done
