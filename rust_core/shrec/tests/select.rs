@@ -369,8 +369,8 @@ fn corner_first_and_the_neighbourhood_rule() {
     assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0]]);
     assert_eq!(input.state(&s, [9, 6, 0]), input.covered_by([8, 6, 0]));
 
-    // Only the restricted passes apply the rule: alone, the two skipped cubes
-    // are left to the final pass, which takes (8,6,0).
+    // The final pass drops the configuration restrictions but keeps the rule
+    // near corners: neither cube, each next to the other, is selected.
     let input = Input::flat(
         19,
         19,
@@ -380,7 +380,7 @@ fn corner_first_and_the_neighbourhood_rule() {
         input.selected(&input.shrec(&no_final_pass())),
         vec![[6, 6, 0]]
     );
-    assert_eq!(input.selected(&input.shrec(&p)), vec![[6, 6, 0], [8, 6, 0]]);
+    assert_eq!(input.selected(&input.shrec(&p)), vec![[6, 6, 0]]);
 }
 
 #[test]

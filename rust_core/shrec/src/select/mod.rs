@@ -79,10 +79,12 @@
 //! (2,1,0) or (2,1,1) configuration with such a 0D cube `c` is rejected when
 //! one of the 18 cubes sharing an edge or facet with `c'` is at cube distance
 //! exactly 2 from `c` (inside the 5x5x5 subgrid, `corner_rule_region`, and
-//! not covered by `c`) and is an active 1D feature cube. The rule is one of
-//! the configuration restrictions: it applies in every restricted pass
-//! (near-0D and general, as in the reference implementation) and is dropped,
-//! with the others, in the final pass.
+//! not covered by `c`) and is an active 1D feature cube. The rule applies in
+//! every pass, the final one included: the final pass drops the
+//! configuration restrictions of the mod-6 sweep, but a cube next to two
+//! edges of a corner still obscures one of them. (The reference
+//! implementation drops it in the final pass; on the quick TwoCubes volumes
+//! keeping it gave fewer degree errors and no degenerate triangles.)
 //!
 //! **Configurations.** The avoided configurations are checked against every
 //! already selected cube, 0D or 1D. A pair is excused when some *selected*

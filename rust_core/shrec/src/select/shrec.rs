@@ -262,10 +262,14 @@ impl SweepCtx<'_> {
                 return false;
             }
         }
-        if sweep != Sweep::Unrestricted
-            && (near_corner_rule_rejects(e, at, self.params.corner_rule_radius())
-                || forms_avoided_configuration(e, at))
-        {
+        // The final pass drops the configuration restrictions of the mod-6
+        // sweep only: the rule near corners keeps a cube next to two edges
+        // of a corner from obscuring one of them (section 7), a concern the
+        // final pass does not remove.
+        if near_corner_rule_rejects(e, at, self.params.corner_rule_radius()) {
+            return false;
+        }
+        if sweep != Sweep::Unrestricted && forms_avoided_configuration(e, at) {
             return false;
         }
         !creates_large_angle_triangle(e, at, loc, self.cos_max)
