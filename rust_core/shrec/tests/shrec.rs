@@ -1,0 +1,147 @@
+//! The whole SHREC pipeline on small generated volumes with exact gradients.
+
+use shrec::{
+    extract, FeatureKind, Gradients, Grid, Inside, Mesh, Method, NoProgress, Params, Volume,
+};
+use std::collections::HashMap;
+
+/// A box of half-sizes `h` in a rotated frame: the L-infinity distance in
+/// that frame, with its exact gradient (zero at ties, as reference data has it).
+fn rotated_box(n: usize, spacing: [f64; 3]) -> (Volume, Gradients, Vec<[f64; 3]>) {
+    let d = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / l, v[1] / l, v[2] / l]
+    };
+    let e0 = d([3.0, 1.0, -2.0]);
+    let t = d([1.0, -4.0, 1.0]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let k = dot(t, e0);
+    let e1 = d([t[0] - k * e0[0], t[1] - k * e0[1], t[2] - k * e0[2]]);
+    let e2 = [
+        e0[1] * e1[2] - e0[2] * e1[1],
+        e0[2] * e1[0] - e0[0] * e1[2],
+        e0[0] * e1[1] - e0[1] * e1[0],
+    ];
+    let frame = [e0, e1, e2];
+    let h = [9.3, 7.1, 8.2];
+    let dims = [0, 1, 2].map(|a| ((n - 1) as f64 / spacing[a]).floor() as usize + 1);
+    let g = Grid::new(dims, spacing, [0.0; 3]).unwrap();
+    let c = g.center();
+    let c = [c[0] + 0.31, c[1] - 0.17, c[2] + 0.23];
+    let mut vals = Vec::new();
+    let mut grads = Vec::new();
+    for kk in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let p = g.position(i, j, kk);
+                let q = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                let comps = [0, 1, 2].map(|a| dot(q, frame[a]).abs() - h[a]);
+                let m = (0..3)
+                    .max_by(|&a, &b| comps[a].total_cmp(&comps[b]))
+                    .unwrap();
+                let tie = (0..3).any(|a| a != m && comps[a] == comps[m]);
+                let s = dot(q, frame[m]).signum();
+                vals.push(comps[m] as f32);
+                grads.push(if tie {
+                    [0.0; 3]
+                } else {
+                    frame[m].map(|x| (s * x) as f32)
+                });
+            }
+        }
+    }
+    let gr = Gradients::new(&g, grads).unwrap();
+    let corners = (0..8)
+        .map(|b: usize| {
+            let sign = |a: usize| if (b >> a) & 1 == 1 { 1.0 } else { -1.0 };
+            [0, 1, 2].map(|t| c[t] + (0..3).map(|a| sign(a) * h[a] * frame[a][t]).sum::<f64>())
+        })
+        .collect();
+    (Volume::new(g, vals).unwrap(), gr, corners)
+}
+
+fn shrec(vol: &Volume, grad: &Gradients) -> Mesh {
+    let p = Params {
+        isovalue: 0.0,
+        method: Method::Shrec,
+        inside: Inside::Auto,
+        ..Params::default()
+    };
+    extract(vol, Some(grad), &p, &mut NoProgress).unwrap().mesh
+}
+
+/// Every undirected edge in exactly two triangles, traversed both ways.
+fn closed_and_oriented(m: &Mesh) -> bool {
+    let mut uses: HashMap<(u32, u32), i32> = HashMap::new();
+    for t in &m.triangles {
+        for w in 0..3 {
+            let (a, b) = (t[w], t[(w + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { 100 };
+        }
+    }
+    uses.values().all(|&u| u == 101)
+}
+
+#[test]
+fn a_rotated_box_keeps_its_eight_corners() {
+    for spacing in [[1.0; 3], [1.0, 1.0, 1.5]] {
+        let (vol, grad, truth) = rotated_box(36, spacing);
+        let m = shrec(&vol, &grad);
+        assert!(closed_and_oriented(&m), "{spacing:?}");
+        let kinds = m.feature_kind.as_ref().unwrap();
+        assert_eq!(kinds.len(), m.num_vertices());
+        let corners: Vec<[f32; 3]> = m
+            .positions
+            .iter()
+            .zip(kinds)
+            .filter(|(_, k)| **k == FeatureKind::Corner)
+            .map(|(p, _)| *p)
+            .collect();
+        assert_eq!(corners.len(), 8, "{spacing:?}");
+        // Each on its own true corner of the box.
+        for t in &truth {
+            let d = corners
+                .iter()
+                .map(|p| {
+                    (0..3)
+                        .map(|a| (f64::from(p[a]) - t[a]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-3, "{spacing:?}: corner {t:?} missed by {d}");
+        }
+        assert!(kinds.iter().any(|k| *k == FeatureKind::Edge));
+    }
+}
+
+#[test]
+fn same_bytes_with_one_and_two_threads() {
+    let (vol, grad, _) = rotated_box(30, [1.0; 3]);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for method in [Method::Shrec, Method::Dc, Method::MergeSharp] {
+        let p = Params {
+            isovalue: 0.0,
+            method,
+            ..Params::default()
+        };
+        let a = one.install(|| {
+            extract(&vol, Some(&grad), &p, &mut NoProgress)
+                .unwrap()
+                .mesh
+        });
+        let b = two.install(|| {
+            extract(&vol, Some(&grad), &p, &mut NoProgress)
+                .unwrap()
+                .mesh
+        });
+        assert_eq!(a, b, "{method}");
+    }
+}
