@@ -111,7 +111,7 @@ fn a_rotated_box_keeps_its_eight_corners() {
                 .fold(f64::INFINITY, f64::min);
             assert!(d < 1e-3, "{spacing:?}: corner {t:?} missed by {d}");
         }
-        assert!(kinds.iter().any(|k| *k == FeatureKind::Edge));
+        assert!(kinds.contains(&FeatureKind::Edge));
     }
 }
 
