@@ -68,9 +68,6 @@ pub fn locate_in_world_metric(
     params: &IsovertParams,
     spacing: [f64; 3],
 ) -> IsoVertex {
-    if spacing == [1.0; 3] {
-        return locate_from_planes(planes, low, centroid, params);
-    }
     let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
     let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
     let world: Vec<GradientPlane> = planes
@@ -101,9 +98,13 @@ pub fn locate_in_world_metric(
     let (location, kind, sharp_line) = match svd.num_large() {
         1 => (phi(centroid), FeatureKind::Smooth, None),
         2 => {
-            let d = to_g(svd.line_direction());
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let dir = [d[0] / n, d[1] / n, d[2] / n];
+            let dir = if spacing == [1.0; 3] {
+                svd.line_direction()
+            } else {
+                let d = to_g(svd.line_direction());
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                [d[0] / n, d[1] / n, d[2] / n]
+            };
             let p0 = phi(centroid);
             let location = if contains(low, p0) {
                 p0
@@ -112,6 +113,7 @@ pub fn locate_in_world_metric(
                 if contains(low, p1) {
                     p1
                 } else {
+                    // Any point of the line serves as its base: p1 is on it.
                     linf_closest_point_on_line(p1, dir, centre)
                 }
             };
@@ -154,57 +156,7 @@ pub fn locate_from_planes(
     centroid: [f64; 3],
     params: &IsovertParams,
 ) -> IsoVertex {
-    let centre = centre_of(low);
-    let smooth_at_centroid = IsoVertex {
-        location: centroid,
-        kind: FeatureKind::Smooth,
-        sharp_line: None,
-        centroid,
-    };
-    let Some(svd) = PlaneSvd::new(
-        planes,
-        centre,
-        params.normalize_gradients,
-        params.singular_value_threshold,
-    ) else {
-        return smooth_at_centroid;
-    };
-    let (location, kind, sharp_line) = match svd.num_large() {
-        1 => (svd.phi(centroid), FeatureKind::Smooth, None),
-        2 => {
-            let dir = svd.line_direction();
-            let p0 = svd.phi(centroid);
-            let location = if contains(low, p0) {
-                p0
-            } else {
-                let p1 = svd.phi(centre);
-                if contains(low, p1) {
-                    p1
-                } else {
-                    // Any point of the line serves as its base: p1 is on it.
-                    linf_closest_point_on_line(p1, dir, centre)
-                }
-            };
-            (
-                location,
-                FeatureKind::Edge,
-                Some(Line {
-                    point: location,
-                    dir,
-                }),
-            )
-        }
-        _ => (svd.phi(centre), FeatureKind::Corner, None),
-    };
-    if !location.iter().all(|x| x.is_finite()) {
-        return smooth_at_centroid;
-    }
-    IsoVertex {
-        location,
-        kind,
-        sharp_line,
-        centroid,
-    }
+    locate_in_world_metric(planes, low, centroid, params, [1.0; 3])
 }
 
 /// `c.centroid` (section 4) in unit-grid coordinates: the centroid of the
