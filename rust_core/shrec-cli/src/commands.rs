@@ -323,7 +323,8 @@ pub struct SuiteArgs {
     /// The SHREC paper's counts: 34 TwoCubes, 39 Flange, 14 Cone, 15 Cannon, isotropic and anisotropic.
     #[arg(long)]
     pub full: bool,
-    /// Comma-separated methods (shrec, dc, mergesharp, mc, dualmc; default all).
+    /// Comma-separated methods (shrec, dc, mergesharp, mc, dualmc; default shrec,dualmc for
+    /// --quick and all five for --full).
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
     /// Comma-separated gradient sources (exact).

@@ -88,13 +88,15 @@ pub struct SuiteConfig {
 pub const ANISOTROPIC_SPACING: [f64; 3] = [1.0, 1.0, 2.5];
 
 impl SuiteConfig {
-    /// 3 volumes per family, each at spacing (1, 1, 1) and at the anisotropic spacing.
+    /// 3 volumes per family, each at spacing (1, 1, 1) and at the anisotropic
+    /// spacing, with shrec and the dualmc baseline (pass methods for more):
+    /// small enough to run in well under a minute on 2 cores.
     pub fn quick() -> Self {
         Self {
             name: "quick".into(),
             families: Family::ALL.to_vec(),
             seeds_per_family: Some(3),
-            methods: Method::ALL.to_vec(),
+            methods: vec![Method::Shrec, Method::DualMc],
             gradients: vec![GradientSource::Exact],
             spacings: vec![[1.0; 3], ANISOTROPIC_SPACING],
             repeats: 1,
@@ -102,11 +104,13 @@ impl SuiteConfig {
         }
     }
 
-    /// The paper's counts (34, 39, 14, 15), isotropic and anisotropic, timings over 5 runs.
+    /// The paper's counts (34, 39, 14, 15), isotropic and anisotropic, every
+    /// method, timings over 5 runs.
     pub fn full() -> Self {
         Self {
             name: "full".into(),
             seeds_per_family: None,
+            methods: Method::ALL.to_vec(),
             repeats: 5,
             ..Self::quick()
         }
