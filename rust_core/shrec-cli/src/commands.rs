@@ -348,6 +348,9 @@ pub struct SuiteArgs {
     /// Draw per-volume angle distance and degree error charts (PNG) into this folder.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Do not run anything: read the results of an earlier `--json` file (to print or plot them again).
+    #[arg(long)]
+    pub from_json: Option<PathBuf>,
 }
 
 pub fn suite(a: SuiteArgs) -> CmdResult {
@@ -375,6 +378,18 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
         config.repeats = r.max(1);
     }
     let t = Instant::now();
+    if let Some(p) = &a.from_json {
+        let text =
+            std::fs::read_to_string(p).map_err(|e| format!("reading {}: {e}", p.display()))?;
+        let report: shrec_eval::suite::SuiteReport =
+            serde_json::from_str(&text).map_err(|e| format!("reading {}: {e}", p.display()))?;
+        print!("{}", format_table(&summarize(&report), report.threads));
+        if let Some(dir) = &a.plot {
+            let files = crate::plot::plot_suite(&report, dir)?;
+            println!("{} charts -> {}", files.len(), dir.display());
+        }
+        return Ok(());
+    }
     let pb = bar(config.num_runs() as u64, "suite");
     let report = run_suite(&config, |r| {
         pb.inc(1);

@@ -57,6 +57,7 @@ pub fn plot_suite(report: &SuiteReport, dir: &Path) -> Result<Vec<PathBuf>, Stri
             &angle,
             &format!("Oriented angle distance: {title}"),
             "degrees",
+            false,
             g,
             &methods,
             |r| {
@@ -67,13 +68,16 @@ pub fn plot_suite(report: &SuiteReport, dir: &Path) -> Result<Vec<PathBuf>, Stri
         )?;
         written.push(angle);
         let degree = dir.join(format!("{stem}-degree.png"));
+        // Baselines make thousands of degree errors and SHREC a handful: a
+        // log scale of (errors + 1) keeps both readable, zero at the bottom.
         chart(
             &degree,
             &format!("Degree errors: {title}"),
-            "degree errors",
+            "degree errors + 1 (log scale)",
+            true,
             g,
             &methods,
-            |r| r.metrics.as_ref().map(|m| m.degree_errors as f64),
+            |r| r.metrics.as_ref().map(|m| m.degree_errors as f64 + 1.0),
         )?;
         written.push(degree);
     }
@@ -85,6 +89,7 @@ fn chart(
     path: &Path,
     title: &str,
     y_label: &str,
+    log_y: bool,
     group: &Group,
     methods: &[String],
     value: impl Fn(&RunRecord) -> Option<f64>,
@@ -117,17 +122,47 @@ fn chart(
         * 1.1;
     let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut c = ChartBuilder::on(&root)
+    let x_range = 0.5..seeds.len().max(1) as f64 + 0.5;
+    let mut builder = ChartBuilder::on(&root);
+    builder
         .caption(title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.5..seeds.len().max(1) as f64 + 0.5, 0.0..y_max)
-        .map_err(|e| err(&e))?;
+        .y_label_area_size(60);
+    if log_y {
+        let mut c = builder
+            .build_cartesian_2d(x_range, (1.0..y_max.max(10.0)).log_scale())
+            .map_err(|e| err(&e))?;
+        draw_into(&mut c, seeds.len(), y_label, series).map_err(|e| err(&e))?;
+    } else {
+        let mut c = builder
+            .build_cartesian_2d(x_range, 0.0..y_max)
+            .map_err(|e| err(&e))?;
+        draw_into(&mut c, seeds.len(), y_label, series).map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Mesh, series and legend of one chart, on a linear or a log y axis.
+fn draw_into<'a, Y>(
+    c: &mut ChartContext<
+        'a,
+        BitMapBackend<'a>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, Y>,
+    >,
+    volumes: usize,
+    y_label: &str,
+    series: Vec<Series>,
+) -> Result<(), String>
+where
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let err = |e: &dyn std::fmt::Display| e.to_string();
     c.configure_mesh()
         .x_desc("volume (seed order)")
         .y_desc(y_label)
-        .x_labels(seeds.len().clamp(2, 20))
+        .x_labels(volumes.clamp(2, 20))
         .x_label_formatter(&|x| format!("{}", x.round() as i64))
         .draw()
         .map_err(|e| err(&e))?;
@@ -147,6 +182,5 @@ fn chart(
         .border_style(BLACK)
         .draw()
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
     Ok(())
 }
