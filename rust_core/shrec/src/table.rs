@@ -320,6 +320,29 @@ mod tests {
     }
 
     #[test]
+    fn complements_share_active_edges_and_swap_the_roles_of_the_signs() {
+        for config in 0..=255u8 {
+            let (t, c) = (&table()[config as usize], &table()[!config as usize]);
+            for e in 0..12 {
+                assert_eq!(t.edge_vertex(e).is_some(), c.edge_vertex(e).is_some());
+            }
+            // The complement's vertices are the components of this
+            // configuration's positive corners, by the same definition.
+            assert_eq!(
+                c.num_vertices(),
+                mdmc_vertex_count(!config),
+                "config {config}"
+            );
+            // A single-vertex cube with an ambiguous facet becomes two
+            // vertices under the manifold rule of section 10.
+            let ambiguous = (0..6).any(|f| crate::cube::facet_is_ambiguous(config, f));
+            if t.num_vertices() == 1 && ambiguous {
+                assert_eq!(c.num_vertices(), 2, "config {config:#010b}");
+            }
+        }
+    }
+
+    #[test]
     fn triangles_cover_each_cycle() {
         for config in 0..=255u8 {
             let t = &table()[config as usize];
