@@ -243,7 +243,17 @@ pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool)
                     let p = |i: usize| positions[v[i] as usize];
                     let split02 = min_angle(p(0), p(1), p(2)).min(min_angle(p(0), p(2), p(3)));
                     let split13 = min_angle(p(0), p(1), p(3)).min(min_angle(p(1), p(2), p(3)));
-                    Some(if split02 >= split13 {
+                    // A non-convex quadrilateral split through its reflex
+                    // vertex is two triangles facing one way; the other split
+                    // overlaps itself (a fold), however good its angles.
+                    let fold02 = folds(p(0), p(1), p(2), p(3));
+                    let fold13 = folds(p(1), p(2), p(3), p(0));
+                    let use02 = if fold02 != fold13 {
+                        fold13
+                    } else {
+                        split02 >= split13
+                    };
+                    Some(if use02 {
                         [tri(v[0], v[1], v[2]), tri(v[0], v[2], v[3])]
                     } else {
                         [tri(v[0], v[1], v[3]), tri(v[1], v[2], v[3])]
@@ -261,6 +271,25 @@ pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool)
         }
     }
     out
+}
+
+/// Whether splitting quadrilateral (a, b, c, d) along a-c gives two
+/// triangles facing opposite ways (normals more than 90 degrees apart).
+fn folds(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
+    let n1 = tri_normal(a, b, c);
+    let n2 = tri_normal(a, c, d);
+    n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] < 0.0
+}
+
+/// Unnormalized normal (b - a) x (c - a).
+fn tri_normal(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    [
+        u[1] * w[2] - u[2] * w[1],
+        u[2] * w[0] - u[0] * w[2],
+        u[0] * w[1] - u[1] * w[0],
+    ]
 }
 
 /// Smallest interior angle (radians) of a triangle; 0 for a degenerate one.

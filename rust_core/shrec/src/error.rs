@@ -39,6 +39,10 @@ pub enum Error {
     UnsupportedNeighbourhood { k: usize },
     #[error("method {method} needs gradients: give a gradient volume on the same grid")]
     MissingGradients { method: &'static str },
+    #[error(
+        "method {method} has no selection or merging stages to trace; use shrec or mergesharp"
+    )]
+    NoTrace { method: &'static str },
     #[error("cancelled")]
     Cancelled,
 }

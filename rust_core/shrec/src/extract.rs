@@ -3,7 +3,8 @@
 use crate::collapse::{collapse, unmerged_positions};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
-use crate::features::CubeState;
+use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
+use crate::flip::{flip_bad_edges, FlipParams};
 use crate::isovert::{
     compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
     locate_isovertices, recompute_after_selection, IsovertParams,
@@ -107,6 +108,8 @@ pub struct Params {
     pub select: SelectParams,
     /// Merging (section 8).
     pub merge: MergeParams,
+    /// Edge flips after the collapse (SHREC only; see [`crate::flip`]).
+    pub flip: FlipParams,
 }
 
 impl Default for Params {
@@ -119,6 +122,7 @@ impl Default for Params {
             isovert: IsovertParams::default(),
             select: SelectParams::default(),
             merge: MergeParams::default(),
+            flip: FlipParams::default(),
         }
     }
 }
@@ -140,6 +144,8 @@ pub struct Stats {
     pub selected_edge_cubes: usize,
     /// Unselected cubes merged with a selected cube (section 8).
     pub merged_cubes: usize,
+    /// Mesh edges flipped to remove folds and slivers ([`crate::flip`]).
+    pub flipped_edges: usize,
     pub vertices: usize,
     pub triangles: usize,
     /// Wall time of each stage in seconds, in the order they ran.
@@ -177,6 +183,39 @@ impl Stages<'_> {
     }
 }
 
+/// The intermediate results of one SHREC or MergeSharp run, for diagnosis
+/// tools that need to say which cube, selection or merge made a triangle.
+/// Arrays are indexed like their stage's: by active cube (`scan.active`
+/// order) or by full-resolution dual vertex.
+#[derive(Debug)]
+pub struct SharpTrace {
+    pub dual: DualVertices,
+    pub isov: Vec<IsoVertex>,
+    pub selection: Selection,
+    pub merge: MergeMap,
+    /// Dual vertex -> the dual vertex it collapses to (section 10).
+    pub vertex_map: Vec<u32>,
+    /// Final positions in unit-grid coordinates, by dual vertex.
+    pub unit_positions: Vec<[f64; 3]>,
+    /// Triangles over dual vertex ids, before unused vertices are dropped.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// [`extract`] for SHREC and MergeSharp, also returning the stages' results.
+pub fn extract_traced(
+    volume: &Volume,
+    gradients: Option<&Gradients>,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<(Extraction, SharpTrace)> {
+    let mut trace = None;
+    let out = extract_inner(volume, gradients, params, progress, Some(&mut trace))?;
+    let trace = trace.ok_or(Error::NoTrace {
+        method: params.method.name(),
+    })?;
+    Ok((out, trace))
+}
+
 /// Extract the isosurface of `volume` at `params.isovalue`.
 ///
 /// Fails with a message naming the problem on non-finite scalars, an isovalue
@@ -187,6 +226,16 @@ pub fn extract(
     gradients: Option<&Gradients>,
     params: &Params,
     progress: &mut dyn Progress,
+) -> Result<Extraction> {
+    extract_inner(volume, gradients, params, progress, None)
+}
+
+fn extract_inner(
+    volume: &Volume,
+    gradients: Option<&Gradients>,
+    params: &Params,
+    progress: &mut dyn Progress,
+    trace: Option<&mut Option<SharpTrace>>,
 ) -> Result<Extraction> {
     let start = Instant::now();
     let iso = params.isovalue;
@@ -251,13 +300,21 @@ pub fn extract(
             let polys = quads(volume, &scan, &dv);
             let triangles = triangulate(&polys, &positions, !face_positive);
             stages.done("quadrilaterals", 1.0)?;
-            compact(positions, triangles, None)?
+            compact(positions, &triangles, None)?
         }
         Method::Shrec | Method::MergeSharp => {
             let gradients = gradients.ok_or(Error::MissingGradients {
                 method: params.method.name(),
             })?;
-            sharp(volume, gradients, &scan, params, face_positive, &mut stages)?
+            sharp(
+                volume,
+                gradients,
+                &scan,
+                params,
+                face_positive,
+                &mut stages,
+                trace,
+            )?
         }
         Method::Dc => {
             let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
@@ -272,7 +329,7 @@ pub fn extract(
             let polys = quads(volume, &scan, &dv);
             let triangles = triangulate(&polys, &positions, !face_positive);
             stages.done("quadrilaterals", 1.0)?;
-            compact(positions, triangles, None)?
+            compact(positions, &triangles, None)?
         }
     };
     if mesh.triangles.is_empty() {
@@ -297,6 +354,7 @@ fn sharp(
     params: &Params,
     face_positive: bool,
     stages: &mut Stages,
+    trace: Option<&mut Option<SharpTrace>>,
 ) -> Result<Mesh> {
     let grid = volume.grid();
     let shrec = params.method == Method::Shrec;
@@ -377,9 +435,24 @@ fn sharp(
         .into_iter()
         .map(|q| q.map(|v| vertex_map[v as usize]))
         .collect();
-    let triangles = triangulate(&polys, &positions, !face_positive);
+    let mut triangles = triangulate(&polys, &positions, !face_positive);
+    if shrec {
+        stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
+    }
     stages.done("quadrilaterals", 1.0)?;
-    compact(positions, triangles, Some(&kinds))
+    let mesh = compact(positions, &triangles, Some(&kinds))?;
+    if let Some(slot) = trace {
+        *slot = Some(SharpTrace {
+            dual: dv,
+            isov,
+            selection,
+            merge: map,
+            vertex_map,
+            unit_positions,
+            triangles,
+        });
+    }
+    Ok(mesh)
 }
 
 /// Keep only vertices used by some triangle (cubes whose quadrilaterals all
@@ -387,14 +460,14 @@ fn sharp(
 /// renumbering in order of first use.
 fn compact(
     positions: Vec<[f64; 3]>,
-    triangles: Vec<[u32; 3]>,
+    triangles: &[[u32; 3]],
     kinds: Option<&[FeatureKind]>,
 ) -> Result<Mesh> {
     let mut new_id = vec![u32::MAX; positions.len()];
     let mut out_kind = Vec::new();
     let mut out_pos = Vec::with_capacity(positions.len());
     let mut out_tri = Vec::with_capacity(triangles.len());
-    for t in &triangles {
+    for t in triangles {
         let mut nt = [0u32; 3];
         for (slot, &v) in t.iter().enumerate() {
             let id = &mut new_id[v as usize];

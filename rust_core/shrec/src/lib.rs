@@ -11,6 +11,7 @@ pub mod dual;
 pub mod error;
 pub mod extract;
 pub mod features;
+pub mod flip;
 pub mod gradient;
 pub mod grid;
 pub mod isovert;
@@ -25,7 +26,7 @@ pub mod table;
 pub mod volume;
 
 pub use error::{Error, Result};
-pub use extract::{extract, Extraction, Method, Params, Stats};
+pub use extract::{extract, extract_traced, Extraction, Method, Params, SharpTrace, Stats};
 pub use grid::Grid;
 pub use mesh::{FeatureKind, Mesh};
 pub use orientation::Inside;

@@ -1,0 +1,187 @@
+//! Where a SHREC mesh goes wrong, cube by cube: the worst triangles by angle
+//! distance and the vertices of the sharp-edge graph with degree other than
+//! 2, each with the state of the cubes that made its vertices.
+//!
+//! `cargo run --release -p shrec-eval --example diagnose -- FAMILY SEED [aniso] [method]`
+
+use shrec::features::CubeState;
+use shrec::{extract_traced, FeatureKind, Mesh, NoProgress, Params};
+use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
+use shrec_eval::metrics::{angle_distance, dihedral_deg};
+use std::collections::HashMap;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let family: Family = args
+        .get(1)
+        .map(|s| s.parse().expect("family"))
+        .unwrap_or(Family::TwoCubes);
+    let seed: u64 = args.get(2).map(|s| s.parse().expect("seed")).unwrap_or(1);
+    let aniso = args.iter().any(|a| a == "aniso");
+    let method = args
+        .iter()
+        .skip(3)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or_default();
+    let spacing = if aniso { [1.0, 1.0, 2.5] } else { [1.0; 3] };
+    let g = generate(family, seed, spacing).expect("generate");
+    let grid = *g.volume.grid();
+    let params = Params {
+        isovalue: g.isovalue,
+        method,
+        ..Params::default()
+    };
+    let (ex, tr) =
+        extract_traced(&g.volume, Some(&g.gradients), &params, &mut NoProgress).expect("extract");
+    println!("{:?}", ex.stats);
+    let scan = shrec::scan::CubeScan::new(&g.volume, g.isovalue);
+    let polys = shrec::dual::quads(&g.volume, &scan, &tr.dual);
+    let positions: Vec<[f32; 3]> = tr
+        .unit_positions
+        .iter()
+        .map(|&p| {
+            let w = grid.grid_to_world(p);
+            [w[0] as f32, w[1] as f32, w[2] as f32]
+        })
+        .collect();
+    let mesh = Mesh {
+        positions,
+        triangles: tr.triangles.clone(),
+        feature_kind: None,
+    };
+    let ideal = g
+        .instance
+        .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing.iter().cloned().fold(9.0, f64::min));
+    let (lo, hi) = grid.bounds();
+    let side = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    let ad = angle_distance(&mesh, &ideal, 0.01 * side);
+    println!(
+        "angle distance {:.2} (pq {:.2} qp {:.2}), over 30: {}, over 90: {}",
+        ad.oriented_deg, ad.directed_pq_deg, ad.directed_qp_deg, ad.over_30, ad.over_90
+    );
+    let group_size = {
+        let mut m: HashMap<u32, usize> = HashMap::new();
+        for &r in &tr.vertex_map {
+            *m.entry(r).or_default() += 1;
+        }
+        m
+    };
+    let describe = |v: u32| -> String {
+        let a = tr.dual.vertex_cube[v as usize] as usize;
+        let c = grid.cube_coords(scan.active[a]);
+        let st = match tr.selection.state[a] {
+            CubeState::Selected => "SEL".to_string(),
+            CubeState::Free => "free".to_string(),
+            CubeState::Covered { by } => {
+                format!(
+                    "cov{:?}",
+                    grid.cube_coords(scan.active[by as usize])
+                )
+            }
+        };
+        let tgt = match tr.merge.target[a] {
+            Some(s) if s as usize != a => format!(
+                " ->{:?}",
+                grid.cube_coords(scan.active[s as usize])
+            ),
+            _ => String::new(),
+        };
+        let iv = &tr.isov[a];
+        let k = match iv.kind {
+            FeatureKind::Corner => "0D",
+            FeatureKind::Edge => "1D",
+            FeatureKind::Smooth => "sm",
+        };
+        let p = tr.unit_positions[tr.vertex_map[v as usize] as usize];
+        format!(
+            "v{v} cube{c:?} {k} {st}{tgt} group {} pos ({:.2},{:.2},{:.2}) loc ({:.2},{:.2},{:.2})",
+            group_size.get(&v).copied().unwrap_or(0),
+            p[0],
+            p[1],
+            p[2],
+            iv.location[0],
+            iv.location[1],
+            iv.location[2]
+        )
+    };
+    if let Some(at) = args.iter().find_map(|a| a.strip_prefix("at=")) {
+        let c: Vec<i64> = at
+            .split(',')
+            .map(|x| x.parse().expect("at=X,Y,Z"))
+            .collect();
+        let r = 3i64;
+        for (a, &cube) in scan.active.iter().enumerate() {
+            let cc = grid.cube_coords(cube);
+            if (0..3).all(|i| (cc[i] as i64 - c[i]).abs() <= r) {
+                let v = tr.dual.first_vertex[a];
+                println!("  near: {}", describe(v));
+            }
+        }
+        return;
+    }
+    let mut worst: Vec<(usize, f64)> = ad
+        .per_triangle_deg
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, a)| a.is_finite() && *a > 10.0)
+        .collect();
+    worst.sort_by(|a, b| b.1.total_cmp(&a.1));
+    println!("{} triangles over 10 degrees", worst.len());
+    for &(t, a) in worst.iter().take(12) {
+        let tri = tr.triangles[t];
+        println!("triangle {t}: {a:.1} deg");
+        for v in tri {
+            println!("   {}", describe(v));
+        }
+        for q in &polys {
+            let m = q.map(|v| tr.vertex_map[v as usize]);
+            if tri.iter().all(|t| m.contains(t)) {
+                println!("   from quad:");
+                for v in q {
+                    println!("     {}", describe(*v));
+                }
+            }
+        }
+    }
+    // Sharp-edge graph.
+    let normal = |t: [u32; 3]| -> [f64; 3] {
+        let p = |i: u32| tr.unit_positions[i as usize];
+        let w = |q: [f64; 3]| grid.grid_to_world(q);
+        let (a, b, c) = (w(p(t[0])), w(p(t[1])), w(p(t[2])));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-300);
+        [n[0] / l, n[1] / l, n[2] / l]
+    };
+    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (ti, t) in tr.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            edges.entry((a.min(b), a.max(b))).or_default().push(ti);
+        }
+    }
+    let mut degree: HashMap<u32, usize> = HashMap::new();
+    for (&(a, b), ts) in &edges {
+        let sharp = ts.len() != 2
+            || dihedral_deg(normal(tr.triangles[ts[0]]), normal(tr.triangles[ts[1]])) < 140.0;
+        if sharp {
+            *degree.entry(a).or_default() += 1;
+            *degree.entry(b).or_default() += 1;
+        }
+    }
+    let mut odd: Vec<(u32, usize)> = degree.into_iter().filter(|&(_, d)| d != 2).collect();
+    odd.sort();
+    println!(
+        "{} sharp-graph vertices with degree other than 2",
+        odd.len()
+    );
+    for (v, d) in odd.iter().take(40) {
+        println!("  deg {d}: {}", describe(*v));
+    }
+}
