@@ -73,17 +73,13 @@ fn main() {
             CubeState::Selected => "SEL".to_string(),
             CubeState::Free => "free".to_string(),
             CubeState::Covered { by } => {
-                format!(
-                    "cov{:?}",
-                    grid.cube_coords(scan.active[by as usize])
-                )
+                format!("cov{:?}", grid.cube_coords(scan.active[by as usize]))
             }
         };
         let tgt = match tr.merge.target[a] {
-            Some(s) if s as usize != a => format!(
-                " ->{:?}",
-                grid.cube_coords(scan.active[s as usize])
-            ),
+            Some(s) if s as usize != a => {
+                format!(" ->{:?}", grid.cube_coords(scan.active[s as usize]))
+            }
             _ => String::new(),
         };
         let iv = &tr.isov[a];
@@ -133,6 +129,28 @@ fn main() {
         println!("triangle {t}: {a:.1} deg");
         for v in tri {
             println!("   {}", describe(v));
+        }
+        for v in tri {
+            let a = tr.dual.vertex_cube[v as usize] as usize;
+            if tr.merge.target[a].is_none() {
+                let input = shrec::merge::MergeInput {
+                    grid: &grid,
+                    scan: &scan,
+                    dual: &tr.dual,
+                    isov: &tr.isov,
+                    selection: &tr.selection,
+                    vertex_positions: &tr.unmerged,
+                };
+                for (c, why) in
+                    shrec::merge::explain_rejections(&input, &params.merge, &tr.merge, a)
+                {
+                    println!(
+                        "     merge v{v} into {:?}: {}",
+                        grid.cube_coords(scan.active[c]),
+                        why.unwrap_or_else(|| "passes now".into())
+                    );
+                }
+            }
         }
         for q in &polys {
             let m = q.map(|v| tr.vertex_map[v as usize]);

@@ -193,6 +193,8 @@ pub struct SharpTrace {
     pub isov: Vec<IsoVertex>,
     pub selection: Selection,
     pub merge: MergeMap,
+    /// Unit-grid position of each dual vertex before merging (what merging reads).
+    pub unmerged: Vec<[f64; 3]>,
     /// Dual vertex -> the dual vertex it collapses to (section 10).
     pub vertex_map: Vec<u32>,
     /// Final positions in unit-grid coordinates, by dual vertex.
@@ -447,6 +449,7 @@ fn sharp(
             isov,
             selection,
             merge: map,
+            unmerged,
             vertex_map,
             unit_positions,
             triangles,

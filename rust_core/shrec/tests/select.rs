@@ -369,8 +369,9 @@ fn corner_first_and_the_neighbourhood_rule() {
     assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0]]);
     assert_eq!(input.state(&s, [9, 6, 0]), input.covered_by([8, 6, 0]));
 
-    // The final pass drops the configuration restrictions but keeps the rule
-    // near corners: neither cube, each next to the other, is selected.
+    // The restricted passes select neither cube, each next to the other; the
+    // final pass drops the rule near corners with the other restrictions and
+    // takes the first of them in cube-id order, which covers the second.
     let input = Input::flat(
         19,
         19,
@@ -380,7 +381,9 @@ fn corner_first_and_the_neighbourhood_rule() {
         input.selected(&input.shrec(&no_final_pass())),
         vec![[6, 6, 0]]
     );
-    assert_eq!(input.selected(&input.shrec(&p)), vec![[6, 6, 0]]);
+    let s = input.shrec(&p);
+    assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0]]);
+    assert_eq!(input.state(&s, [8, 7, 0]), input.covered_by([8, 6, 0]));
 }
 
 #[test]

@@ -232,3 +232,27 @@ impl Merger<'_> {
         }
     }
 }
+
+/// Why active cube `a` is not merged: for each selected cube within cube
+/// distance 2, the first of the six tests that rejects merging `a` into it
+/// under the final map `map` (`None` when all pass). For diagnosis tools.
+pub fn explain_rejections(
+    input: &MergeInput,
+    params: &MergeParams,
+    map: &MergeMap,
+    a: usize,
+) -> Vec<(usize, Option<String>)> {
+    let mut m = Merger::new(*input, params);
+    m.replay(&map.target);
+    let mut out = Vec::new();
+    if m.target(a as u32).is_some() {
+        return out;
+    }
+    for c in m.selected_in_order() {
+        if m.cube_distance(a as u32, c) <= 2 {
+            let r = m.check(a as u32, c).err().map(|r| format!("{r:?}"));
+            out.push((c as usize, r));
+        }
+    }
+    out
+}

@@ -429,6 +429,15 @@ impl<'a> Merger<'a> {
         }
     }
 
+    /// Take over a finished map (for diagnosis: the tests then see the final state).
+    pub fn replay(&mut self, target: &[Option<u32>]) {
+        for (a, &t) in target.iter().enumerate() {
+            if let (Some(c), None) = (t, self.target[a]) {
+                self.assign(a as u32, c);
+            }
+        }
+    }
+
     /// Map `a` to `c` while a group is being tested.
     pub fn assign_tentative(&mut self, a: u32, c: u32) {
         debug_assert!(self.target[a as usize].is_none());

@@ -80,11 +80,13 @@
 //! one of the 18 cubes sharing an edge or facet with `c'` is at cube distance
 //! exactly 2 from `c` (inside the 5x5x5 subgrid, `corner_rule_region`, and
 //! not covered by `c`) and is an active 1D feature cube. The rule applies in
-//! every pass, the final one included: the final pass drops the
-//! configuration restrictions of the mod-6 sweep, but a cube next to two
-//! edges of a corner still obscures one of them. (The reference
-//! implementation drops it in the final pass; on the quick TwoCubes volumes
-//! keeping it gave fewer degree errors and no degenerate triangles.)
+//! the restricted passes; the final unrestricted pass drops it with the
+//! other configuration restrictions, as the reference implementation does.
+//! (Keeping it there leaves the cubes between a corner and the first 1D cube
+//! selected beyond it uncovered, and their vertices notch the edges: on 8
+//! isotropic TwoCubes volumes, 8 instead of 5 come out without degree
+//! errors once it is dropped, with the edge flips of [`crate::flip`]
+//! removing the slivers that keeping it used to avoid.)
 //!
 //! **Configurations.** The avoided configurations are checked against every
 //! already selected cube, 0D or 1D. A pair is excused when some *selected*
