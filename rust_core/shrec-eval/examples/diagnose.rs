@@ -115,15 +115,20 @@ fn main() {
         }
         return;
     }
+    let min_deg: f64 = args
+        .iter()
+        .find_map(|a| a.strip_prefix("min="))
+        .map(|x| x.parse().expect("min=DEGREES"))
+        .unwrap_or(10.0);
     let mut worst: Vec<(usize, f64)> = ad
         .per_triangle_deg
         .iter()
         .copied()
         .enumerate()
-        .filter(|(_, a)| a.is_finite() && *a > 10.0)
+        .filter(|(_, a)| a.is_finite() && *a > min_deg)
         .collect();
     worst.sort_by(|a, b| b.1.total_cmp(&a.1));
-    println!("{} triangles over 10 degrees", worst.len());
+    println!("{} triangles over {min_deg} degrees", worst.len());
     for &(t, a) in worst.iter().take(12) {
         let tri = tr.triangles[t];
         println!("triangle {t}: {a:.1} deg");

@@ -225,6 +225,34 @@ mod tests {
     }
 
     #[test]
+    fn fold_over_an_edge_is_flipped() {
+        // b lies below edge a-c, but triangle (a, c, b) is on the mesh's
+        // upper side of the edge: it faces down while its neighbour (c, a, d)
+        // faces up. The flip gives two upward triangles.
+        let pos = vec![
+            [0.0, 0.0, 0.0],  // a
+            [1.0, -0.3, 0.0], // b
+            [2.0, 0.0, 0.0],  // c
+            [1.0, -1.0, 0.0], // d
+        ];
+        let mut tris = vec![[0, 2, 1], [2, 0, 3]];
+        assert_eq!(flip_bad_edges(&mut tris, &pos, &FlipParams::default()), 1);
+        assert_eq!(tris, vec![[1, 0, 3], [3, 2, 1]]);
+        let up = |t: [u32; 3]| {
+            let p = |i: u32| pos[i as usize];
+            normal(p(t[0]), p(t[1]), p(t[2]))[2] > 0.0
+        };
+        assert!(tris.iter().all(|&t| up(t)));
+        // Switched off, nothing changes.
+        let mut off = vec![[0, 2, 1], [2, 0, 3]];
+        let params = FlipParams {
+            enabled: false,
+            ..FlipParams::default()
+        };
+        assert_eq!(flip_bad_edges(&mut off, &pos, &params), 0);
+    }
+
+    #[test]
     fn real_sharp_edge_is_kept() {
         // Two well-shaped triangles meeting at a right dihedral angle.
         let pos = vec![

@@ -145,3 +145,33 @@ fn same_bytes_with_one_and_two_threads() {
         assert_eq!(a, b, "{method}");
     }
 }
+
+#[test]
+fn the_trace_matches_the_mesh_and_is_refused_for_methods_without_merging() {
+    let (vol, grad, _) = rotated_box(32, [1.0; 3]);
+    let params = Params {
+        isovalue: 0.0,
+        ..Params::default()
+    };
+    let (ex, tr) = shrec::extract_traced(&vol, Some(&grad), &params, &mut NoProgress).unwrap();
+    assert_eq!(ex.mesh, shrec(&vol, &grad));
+    // The trace's triangles are the mesh's before unused vertices are dropped.
+    assert_eq!(tr.triangles.len(), ex.mesh.num_triangles());
+    assert_eq!(tr.isov.len(), tr.selection.state.len());
+    assert_eq!(tr.vertex_map.len(), tr.dual.num_vertices());
+    // Every triangle vertex is a representative of the collapse.
+    assert!(tr
+        .triangles
+        .iter()
+        .flatten()
+        .all(|&v| tr.vertex_map[v as usize] == v));
+    let mc = Params {
+        method: Method::Mc,
+        ..params
+    };
+    let err = shrec::extract_traced(&vol, Some(&grad), &mc, &mut NoProgress).unwrap_err();
+    assert!(
+        err.to_string().contains("method mc has no selection"),
+        "{err}"
+    );
+}

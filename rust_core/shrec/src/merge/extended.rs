@@ -98,6 +98,39 @@ impl Merger<'_> {
         changed
     }
 
+    /// Unmerged active cubes of the 5x5x5 region of a selected 1D cube `c`,
+    /// outside `R3(c)`, whose edge-crossing centroid lies within `reach` of
+    /// the feature line through `c` (the cubes "potentially near a
+    /// 1-dimensional feature through c" of 8.5), merged with `c` when they
+    /// pass every test.
+    pub fn near_line_pass(&mut self, reach: f64) -> bool {
+        let offsets = r5_offsets();
+        let mut changed = false;
+        for c in self.selected_in_order() {
+            let iv = self.input.isov[c as usize];
+            let Some(line) = iv.sharp_line else {
+                continue;
+            };
+            if self.is_zero_d(c) || !self.should_run(c, Step::NearLine) {
+                continue;
+            }
+            for d in offsets.iter().filter(|d| d.iter().any(|x| x.abs() == 2)) {
+                let Some(a) = self.neighbour(c, *d) else {
+                    continue;
+                };
+                if !self.is_free(a) {
+                    continue;
+                }
+                let q = self.input.isov[a as usize].centroid;
+                if distance_to_line(q, iv.location, line.dir) <= reach && self.check(a, c).is_ok() {
+                    self.assign(a, c);
+                    changed = true;
+                }
+            }
+        }
+        changed
+    }
+
     /// Per selected cube (in visiting order), the active cubes of its 5x5x5
     /// region lying on its boundary and another's. Depends only on the
     /// selection, so it is computed once and kept.
@@ -155,6 +188,14 @@ impl Merger<'_> {
 pub(super) struct BoundaryCell {
     cube: u32,
     regions: Vec<Coords>,
+}
+
+/// Euclidean distance from `q` to the line through `p` with unit direction `dir`.
+fn distance_to_line(q: [f64; 3], p: [f64; 3], dir: [f64; 3]) -> f64 {
+    let v = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+    let t = v[0] * dir[0] + v[1] * dir[1] + v[2] * dir[2];
+    let w = [v[0] - t * dir[0], v[1] - t * dir[1], v[2] - t * dir[2]];
+    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
 }
 
 fn add(p: Coords, d: Coords) -> Coords {

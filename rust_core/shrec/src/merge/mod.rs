@@ -25,7 +25,10 @@
 //! 3. Extended merging (8.5, [`MergeParams::extended`]): pairs of a covered
 //!    unmerged cube with any vertex-adjacent active cube; then triple merging
 //!    ([`MergeParams::triple_merging`]); then single cubes on the boundaries of
-//!    two selected cubes' 3x3x3 regions; then pairs of such cubes.
+//!    two selected cubes' 3x3x3 regions; then pairs of such cubes; then the
+//!    unmerged cubes of the 5x5x5 region of a selected 1D cube whose
+//!    centroid lies within [`MergeParams::near_line_reach`] of its feature
+//!    line.
 //! 4. When step 3 merged anything, everything from step 1 runs again (a new
 //!    merge can make a cube connected, or satisfy its ambiguous facet, that
 //!    failed before). Every pass only adds merges, so this ends.
@@ -135,6 +138,18 @@ use state::Merger;
 /// two unmerged vertices of a tested triangle.
 pub const MIN_TRIANGLE_ANGLE_DEG: f64 = 5.0;
 
+/// Section 8.5 limits extended merging to the cubes of `R5(c)` "potentially
+/// near a 1-dimensional feature through c" and names three kinds of them
+/// (pairs with covered cubes, triples, cubes on two regions' boundaries).
+/// Cubes the feature passes through or touches can be none of those, and
+/// left unmerged they keep their own vertices a cube or two from the
+/// feature, where they notch it. This reach, one cube, takes those cubes
+/// too: the line passes through the cube or through a neighbour. Farther
+/// cubes lie on the faces, where merging them moves face vertices onto the
+/// feature (on 8 Flange volumes a reach of 1.75 already gave folds and
+/// non-manifold edges; 1.0 and 1.25 improved every family on 14 seeds).
+pub const NEAR_LINE_REACH: f64 = 1.0;
+
 /// Test 5 (section 8.3): a tested triangle whose normal turns by less than
 /// this many degrees passes the normal test.
 pub const MAX_NORMAL_CHANGE_DEG: f64 = 30.0;
@@ -153,6 +168,11 @@ pub struct MergeParams {
     pub triple_merging: bool,
     /// Extended merging into the 5x5x5 region (section 8.5; on by default).
     pub extended: bool,
+    /// Extended merging also tries the cubes of a selected 1D cube's 5x5x5
+    /// region whose edge-crossing centroid lies within this distance (unit
+    /// grid) of the cube's feature line; 0 turns it off. See
+    /// [`NEAR_LINE_REACH`].
+    pub near_line_reach: f64,
 }
 
 impl Default for MergeParams {
@@ -163,6 +183,7 @@ impl Default for MergeParams {
             pair_merging: true,
             triple_merging: true,
             extended: true,
+            near_line_reach: NEAR_LINE_REACH,
         }
     }
 }
@@ -225,6 +246,9 @@ impl Merger<'_> {
             if params.extended {
                 changed |= self.boundary_single_pass();
                 changed |= self.boundary_pair_pass();
+                if params.near_line_reach > 0.0 {
+                    changed |= self.near_line_pass(params.near_line_reach);
+                }
             }
             if !changed {
                 break;

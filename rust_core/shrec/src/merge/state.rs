@@ -114,6 +114,7 @@ pub(super) enum Step {
     Triple,
     BoundarySingle,
     BoundaryPair,
+    NearLine,
 }
 
 /// The four cubes around one grid edge, in counter-clockwise order about the

@@ -575,6 +575,36 @@ fn extended_merging_fills_the_gap_between_two_regions() {
 }
 
 #[test]
+fn extended_merging_takes_cubes_near_the_feature_line() {
+    // One selected 1D cube on the box edge x = y = 2.5, its line along z.
+    // The edge cubes two steps up and down the edge are outside its 3x3x3
+    // region, on no second region's boundary and next to no covered
+    // unmerged cube: only their closeness to the line brings them in. The
+    // face cube two steps across (centroid 2 cubes from the line) stays.
+    let mut fx = Fixture::boxed();
+    let c = fx.select([2, 2, 5], FeatureKind::Edge, [2.5, 2.5, 5.5]);
+    fx.isov[c as usize].sharp_line = Some(crate::features::Line {
+        point: [2.5, 2.5, 5.5],
+        dir: [0.0, 0.0, 1.0],
+    });
+    let along = [fx.at([2, 2, 7]), fx.at([2, 2, 3])];
+    let across = fx.at([4, 2, 5]);
+    let off = MergeParams {
+        near_line_reach: 0.0,
+        ..MergeParams::default()
+    };
+    let map = fx.merge(&off);
+    for &a in &along {
+        assert_eq!(map.target[a as usize], None);
+    }
+    let map = fx.merge(&MergeParams::default());
+    for &a in &along {
+        assert_eq!(map.target[a as usize], Some(c), "edge cube {a}");
+    }
+    assert_eq!(map.target[across as usize], None);
+}
+
+#[test]
 fn boundary_facets_of_the_3x3x3_region() {
     let s = [10, 10, 10];
     // Inside the region, on its low x face: facet 0 (x side 0).
