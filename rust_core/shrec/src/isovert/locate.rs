@@ -51,6 +51,36 @@ pub fn compute_isovertices(
     Ok(out)
 }
 
+/// The planes whose normals lie within
+/// [`IsovertParams::smooth_plane_agreement_deg`] of the fitted normal `n` of
+/// a smooth cube, when that excludes some but not all of them.
+///
+/// Near a sharp edge a smooth cube can pick up a plane or two of the other
+/// face: too few to make a second large singular value, enough to tilt the
+/// fitted plane and put the vertex off both faces by a fraction of a cube,
+/// which the small triangles there turn into normal errors of several
+/// degrees. Dropping the planes that disagree with the fit puts the vertex
+/// back on the face the majority describes. On a curved surface the planes
+/// of a 3x3x3 neighbourhood differ by a few degrees and all are kept.
+fn agreeing_planes(
+    planes: &[GradientPlane],
+    n: [f64; 3],
+    params: &IsovertParams,
+) -> Option<Vec<GradientPlane>> {
+    let limit = params.smooth_plane_agreement_deg;
+    if !(limit > 0.0 && limit < 90.0) {
+        return None;
+    }
+    let cos_limit = limit.to_radians().cos();
+    let agree = |p: &GradientPlane| {
+        let g = p.gradient;
+        let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        len > 0.0 && ((g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / len).abs() >= cos_limit
+    };
+    let kept: Vec<GradientPlane> = planes.iter().filter(|p| agree(p)).copied().collect();
+    (!kept.is_empty() && kept.len() < planes.len()).then_some(kept)
+}
+
 /// [`locate_from_planes`] with the fit done in world proportions.
 ///
 /// The planes, centroid and cube come in unit-grid coordinates, where an
@@ -96,7 +126,22 @@ pub fn locate_in_world_metric(
     };
     let phi = |q: [f64; 3]| to_g(svd.phi(to_w(q)));
     let (location, kind, sharp_line) = match svd.num_large() {
-        1 => (phi(centroid), FeatureKind::Smooth, None),
+        1 => {
+            let refit =
+                agreeing_planes(&world, svd.principal_direction(), params).and_then(|agree| {
+                    PlaneSvd::new(
+                        &agree,
+                        to_w(centre),
+                        params.normalize_gradients,
+                        params.singular_value_threshold,
+                    )
+                });
+            let location = match refit {
+                Some(fit) if fit.num_large() == 1 => to_g(fit.phi(to_w(centroid))),
+                _ => phi(centroid),
+            };
+            (location, FeatureKind::Smooth, None)
+        }
         2 => {
             let dir = if spacing == [1.0; 3] {
                 svd.line_direction()
@@ -259,7 +304,31 @@ mod tests {
         normalize_gradients: true,
         swap: true,
         plane_locations: true,
+        smooth_plane_agreement_deg: 20.0,
     };
+
+    #[test]
+    fn a_smooth_cube_ignores_the_few_planes_of_another_face() {
+        // Twelve planes of the face z = 0.4 and one of a face meeting it at
+        // 120 degrees (normal 60 degrees away): one large singular value,
+        // smooth, but the plain fit tilts toward the odd plane.
+        let mut planes = vec![plane([0.0, 0.0, 1.0], 0.4); 12];
+        let (s60, c60) = (60f64.to_radians().sin(), 60f64.to_radians().cos());
+        planes.push(plane([s60, 0.0, c60], 0.9));
+        let centroid = [0.5, 0.5, 0.5];
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Smooth);
+        // On the majority face, straight below the centroid.
+        assert_close(v.location, [0.5, 0.5, 0.4]);
+        // The plain fit of 6.1 is pulled off the face.
+        let plain = IsovertParams {
+            smooth_plane_agreement_deg: 0.0,
+            ..P
+        };
+        let w = locate_from_planes(&planes, [0.0; 3], centroid, &plain);
+        assert_eq!(w.kind, FeatureKind::Smooth);
+        assert!((w.location[2] - 0.4).abs() > 1e-3, "{:?}", w.location);
+    }
 
     #[test]
     fn p0_when_the_projection_of_the_centroid_is_inside() {

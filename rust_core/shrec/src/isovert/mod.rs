@@ -64,6 +64,11 @@ pub const DEFAULT_NEIGHBOURHOOD: usize = crate::gradient::EXACT_GRADIENT_NEIGHBO
 /// (algorithm notes, "Vertex locations").
 pub const DEFAULT_MAX_OUTSIDE: f64 = 1.0;
 
+/// Normals further than this (degrees) from a smooth cube's fitted normal
+/// belong to another face (an edge's dihedral angles are 60 to 120 degrees
+/// in the benchmark, curvature within a 3x3x3 neighbourhood a few degrees).
+pub const DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG: f64 = 20.0;
+
 /// Half a cube: the L-infinity distance from a cube's centre to its boundary.
 pub const HALF_CUBE: f64 = 0.5;
 
@@ -95,6 +100,10 @@ pub struct IsovertParams {
     pub swap: bool,
     /// Run section 6.4 in [`locate_isovertices`].
     pub plane_locations: bool,
+    /// A smooth cube's vertex is refitted to the gradient planes within this
+    /// angle (degrees) of its fitted normal when some planes disagree more
+    /// (see `locate::agreeing_planes`); 0 keeps the plain fit of 6.1.
+    pub smooth_plane_agreement_deg: f64,
 }
 
 impl Default for IsovertParams {
@@ -107,6 +116,7 @@ impl Default for IsovertParams {
             normalize_gradients: true,
             swap: true,
             plane_locations: true,
+            smooth_plane_agreement_deg: DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG,
         }
     }
 }

@@ -108,6 +108,12 @@ impl PlaneSvd {
         self.num_large
     }
 
+    /// Unit singular vector of the largest singular value: for a smooth cube,
+    /// the normal the fitted plane has.
+    pub fn principal_direction(&self) -> [f64; 3] {
+        self.v.column(0).into_owned().normalize().into()
+    }
+
     /// sigma_1 >= sigma_2 >= sigma_3.
     pub fn singular_values(&self) -> [f64; 3] {
         self.sigma

@@ -2,8 +2,8 @@
 //!
 //! For each quadrilateral `q` dual to an active edge `e` of the cube `c~`
 //! being merged, the diagonal through `c~`'s vertex `w~` splits `q` into two
-//! triangles `(w~, w', w'')`. Only triangles whose other two cubes are
-//! neither covered nor selected are tested; merging replaces `w~` by the
+//! triangles `(w~, w', w'')`. Triangles with a covered cube that is not
+//! merged yet are skipped (section 8.3); merging replaces `w~` by the
 //! selected vertex `w`:
 //!
 //! ```text
@@ -32,7 +32,7 @@ pub(super) struct TestTriangle {
 
 impl Merger<'_> {
     /// The triangles tests 4 and 5 look at when merging cube `a`.
-    pub fn test_triangles(&self, a: u32) -> Vec<TestTriangle> {
+    pub fn test_triangles(&self, a: u32, c: u32) -> Vec<TestTriangle> {
         let mut out = Vec::new();
         for (e, _) in self.active_edges(a) {
             let ring = self.ring(a, e);
@@ -40,7 +40,7 @@ impl Merger<'_> {
                 continue;
             }
             for (i, j) in [(1, 2), (2, 3)] {
-                if let Some(t) = self.triangle(&ring, i, j) {
+                if let Some(t) = self.triangle(&ring, i, j, c) {
                     out.push(t);
                 }
             }
@@ -48,10 +48,19 @@ impl Merger<'_> {
         out
     }
 
-    fn triangle(&self, ring: &Ring, i: usize, j: usize) -> Option<TestTriangle> {
+    fn triangle(&self, ring: &Ring, i: usize, j: usize, c: u32) -> Option<TestTriangle> {
         let cube = |s: usize| ring.cubes[s].expect("complete ring");
         let (a, bi, bj) = (cube(0), cube(i), cube(j));
-        if self.counts_as_covered(bi) || self.counts_as_covered(bj) {
+        // A cube that is covered but not merged may still move: its triangle
+        // says nothing yet (section 8.3). A mapped cube is final, so its
+        // triangles are tested unless merging `a` collapses them (both
+        // others mapped to one selected cube, or one of them to `c`).
+        let unsettled = |x: u32| self.target(x).is_none() && self.counts_as_covered(x);
+        if unsettled(bi) || unsettled(bj) {
+            return None;
+        }
+        let (ti, tj) = (self.target(bi), self.target(bj));
+        if (ti.is_some() && ti == tj) || ti == Some(c) || tj == Some(c) {
             return None;
         }
         let p = self.coords(a);
@@ -74,7 +83,7 @@ impl Merger<'_> {
     pub fn test_small_angle(&self, a: u32, c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
         let ok = self
-            .test_triangles(a)
+            .test_triangles(a, c)
             .iter()
             .all(|t| small_angle_ok(w, t.w1, t.w2, self.min_angle));
         if ok {
@@ -88,7 +97,7 @@ impl Merger<'_> {
     /// orientation test.
     pub fn test_fold(&self, a: u32, c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
-        let ok = self.test_triangles(a).iter().all(|t| {
+        let ok = self.test_triangles(a, c).iter().all(|t| {
             normal_ok(t.tilde, w, t.w1, t.w2, self.max_normal_change)
                 || orientation_ok(w, t.w1, t.w2, t.centres, t.axis)
         });

@@ -77,10 +77,15 @@
 //!   on one of its corners.
 //! - **Tests 4 and 5, distortion.** For each quadrilateral dual to an active
 //!   edge of `c~` (edges on the grid boundary have none), the two triangles of
-//!   the diagonal through `c~`'s vertex are tested, but only those whose two
-//!   other cubes are *neither* covered *nor* selected: a vertex that may still
-//!   move gives no meaningful triangle. A cube already merged by any pass
-//!   (including extended merging of an uncovered cube) counts as covered here.
+//!   the diagonal through `c~`'s vertex are tested. The paper tests only
+//!   those whose two other cubes are neither covered nor selected. We skip
+//!   the triangles with a covered cube that is not merged yet (its vertex may
+//!   still move), but test those whose other cubes are merged or selected:
+//!   their vertices are final, and a quadrilateral whose four cubes all end
+//!   up mapped is otherwise never judged (it collapsed to slivers and folds
+//!   between two feature chains before this). A triangle the merge
+//!   collapses (both others mapped to one selected cube, or one to `c`) is
+//!   not tested.
 //!   Test 4 rejects when the angle of `(w, w', w'')` at `w'` or at `w''` is
 //!   below [`MergeParams::min_triangle_angle_deg`]. Test 5 passes a triangle
 //!   when its normal turns by less than [`MergeParams::max_normal_change_deg`]
@@ -141,14 +146,16 @@ pub const MIN_TRIANGLE_ANGLE_DEG: f64 = 5.0;
 /// Section 8.5 limits extended merging to the cubes of `R5(c)` "potentially
 /// near a 1-dimensional feature through c" and names three kinds of them
 /// (pairs with covered cubes, triples, cubes on two regions' boundaries).
-/// Cubes the feature passes through or touches can be none of those, and
-/// left unmerged they keep their own vertices a cube or two from the
-/// feature, where they notch it. This reach, one cube, takes those cubes
-/// too: the line passes through the cube or through a neighbour. Farther
-/// cubes lie on the faces, where merging them moves face vertices onto the
-/// feature (on 8 Flange volumes a reach of 1.75 already gave folds and
-/// non-manifold edges; 1.0 and 1.25 improved every family on 14 seeds).
-pub const NEAR_LINE_REACH: f64 = 1.0;
+/// Cubes along the feature can be none of those, and left unmerged they
+/// keep their own vertices a cube or two from the feature, in triangles
+/// that straddle it. This reach, the half-width of the 5x5x5 region, takes
+/// the cubes of `R5(c)` lying along the feature line rather than across it
+/// on the faces. Measured on 14 volumes of each family (exact gradients,
+/// isotropic): the largest Flange angle distance goes from 30 to 3 degrees
+/// and TwoCubes' from 7.7 to 0.8 against no such pass; without the line
+/// restriction (every cube of `R5(c)`) the counts of triangles under 4
+/// degrees grow tenfold.
+pub const NEAR_LINE_REACH: f64 = 2.5;
 
 /// Test 5 (section 8.3): a tested triangle whose normal turns by less than
 /// this many degrees passes the normal test.

@@ -305,8 +305,8 @@ fn one_triangle(w: [f64; 3], tilde: Option<[f64; 3]>) -> (Fixture, u32, u32) {
 
 #[test]
 fn distortion_tests_look_only_at_triangles_with_free_cubes() {
-    let (fx, a, _) = one_triangle([4.5, 4.5, 2.5], None);
-    let tris = fx.merger().test_triangles(a);
+    let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], None);
+    let tris = fx.merger().test_triangles(a, c);
     assert_eq!(tris.len(), 1);
     assert_eq!(tris[0].tilde, [5.5, 4.5, 2.5]);
     assert_eq!(tris[0].w1, [6.5, 3.5, 2.5]);
@@ -337,11 +337,11 @@ fn small_angle_test() {
 
 #[test]
 fn fold_test_passes_with_either_the_normal_or_the_orientation_test() {
-    let tri = |fx: &Fixture, a| fx.merger().test_triangles(a)[0];
+    let tri = |fx: &Fixture, a, c| fx.merger().test_triangles(a, c)[0];
 
     // Flat: both parts pass.
     let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], None);
-    let t = tri(&fx, a);
+    let t = tri(&fx, a, c);
     let w = fx.isov[c as usize].location;
     assert!(normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
     assert!(orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
@@ -357,7 +357,7 @@ fn fold_test_passes_with_either_the_normal_or_the_orientation_test() {
     // and leans the wrong way; w keeps its normal within 16 degrees although
     // the projection onto the plane z = const turns the other way.
     let (fx, a, c) = one_triangle([6.6, 4.0, 3.5], Some([6.7, 4.0, 3.0]));
-    let t = tri(&fx, a);
+    let t = tri(&fx, a, c);
     let w = fx.isov[c as usize].location;
     assert!(normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
     assert!(!orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
@@ -367,7 +367,7 @@ fn fold_test_passes_with_either_the_normal_or_the_orientation_test() {
     // 63 degrees from the merged one), but the merged triangle turns like the
     // cubes around the edge.
     let (fx, a, c) = one_triangle([4.5, 4.5, 2.5], Some([5.5, 4.5, 4.5]));
-    let t = tri(&fx, a);
+    let t = tri(&fx, a, c);
     let w = fx.isov[c as usize].location;
     assert!(!normal_ok(t.tilde, w, t.w1, t.w2, 30f64.to_radians()));
     assert!(orientation_ok(w, t.w1, t.w2, t.centres, t.axis));
@@ -580,7 +580,7 @@ fn extended_merging_takes_cubes_near_the_feature_line() {
     // The edge cubes two steps up and down the edge are outside its 3x3x3
     // region, on no second region's boundary and next to no covered
     // unmerged cube: only their closeness to the line brings them in. The
-    // face cube two steps across (centroid 2 cubes from the line) stays.
+    // face cube two steps across has its centroid 2 cubes from the line.
     let mut fx = Fixture::boxed();
     let c = fx.select([2, 2, 5], FeatureKind::Edge, [2.5, 2.5, 5.5]);
     fx.isov[c as usize].sharp_line = Some(crate::features::Line {
@@ -597,11 +597,19 @@ fn extended_merging_takes_cubes_near_the_feature_line() {
     for &a in &along {
         assert_eq!(map.target[a as usize], None);
     }
-    let map = fx.merge(&MergeParams::default());
+    // A reach of one cube takes the edge cubes and leaves the face cube.
+    let one = MergeParams {
+        near_line_reach: 1.0,
+        ..MergeParams::default()
+    };
+    let map = fx.merge(&one);
     for &a in &along {
         assert_eq!(map.target[a as usize], Some(c), "edge cube {a}");
     }
     assert_eq!(map.target[across as usize], None);
+    // The default reach (half the 5x5x5 region) takes the face cube too.
+    let map = fx.merge(&MergeParams::default());
+    assert_eq!(map.target[across as usize], Some(c));
 }
 
 #[test]
