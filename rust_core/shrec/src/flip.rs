@@ -33,7 +33,10 @@ pub struct FlipParams {
     pub cap_angle_deg: f64,
     /// Two triangles whose normals are more than this (degrees) apart fold
     /// over their shared edge. Above the 120 degrees of the sharpest benchmark
-    /// feature (a 60 degree dihedral) so no real edge counts as a fold.
+    /// feature (a 60 degree dihedral). A real edge sharper than 30 degrees
+    /// (a knife edge) counts as a fold too, and its two triangles may be
+    /// flipped when that gives a better pair facing the same way: for such
+    /// parts raise this limit towards 180.
     pub fold_angle_deg: f64,
     /// Sweeps over the candidate edges; each sweep only looks at edges next to
     /// a flip of the previous one.
