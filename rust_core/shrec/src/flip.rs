@@ -29,11 +29,7 @@ use std::collections::HashMap;
 pub struct FlipParams {
     pub enabled: bool,
     /// A triangle with an angle of at least this (degrees) opposite an edge
-    /// is a sliver across that edge. The paper's large-angle limit of
-    /// section 7 (140 degrees, [`crate::select::MAX_TRIANGLE_ANGLE_DEG`]):
-    /// on 14 volumes per family it removes every triangle under 4 degrees
-    /// from the isotropic Flange and TwoCubes meshes, where 160 left 145 and
-    /// 43; at 120 real edges start to be flipped (Flange degree errors).
+    /// is a sliver across that edge.
     pub cap_angle_deg: f64,
     /// Two triangles whose normals are more than this (degrees) apart fold
     /// over their shared edge. Above the 120 degrees of the sharpest benchmark
@@ -51,7 +47,7 @@ impl Default for FlipParams {
     fn default() -> Self {
         Self {
             enabled: true,
-            cap_angle_deg: crate::select::MAX_TRIANGLE_ANGLE_DEG,
+            cap_angle_deg: 160.0,
             fold_angle_deg: 150.0,
             max_sweeps: 8,
         }
