@@ -276,20 +276,8 @@ pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool)
 /// Whether splitting quadrilateral (a, b, c, d) along a-c gives two
 /// triangles facing opposite ways (normals more than 90 degrees apart).
 fn folds(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
-    let n1 = tri_normal(a, b, c);
-    let n2 = tri_normal(a, c, d);
-    n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] < 0.0
-}
-
-/// Unnormalized normal (b - a) x (c - a).
-fn tri_normal(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
-    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    [
-        u[1] * w[2] - u[2] * w[1],
-        u[2] * w[0] - u[0] * w[2],
-        u[0] * w[1] - u[1] * w[0],
-    ]
+    use crate::vec3::{dot, triangle_normal};
+    dot(triangle_normal(a, b, c), triangle_normal(a, c, d)) < 0.0
 }
 
 /// Smallest interior angle (radians) of a triangle; 0 for a degenerate one.

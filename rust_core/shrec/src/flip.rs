@@ -20,6 +20,7 @@
 //! limit) are never touched. Edges are visited in a fixed order, so the
 //! result does not depend on the number of threads.
 
+use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -52,30 +53,6 @@ impl Default for FlipParams {
             max_sweeps: 8,
         }
     }
-}
-
-type V = [f64; 3];
-
-fn sub(a: V, b: V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: V, b: V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: V, b: V) -> V {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn add(a: V, b: V) -> V {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-/// Area-weighted normal (twice the area) of triangle (a, b, c).
-fn normal(a: V, b: V, c: V) -> V {
-    cross(sub(b, a), sub(c, a))
 }
 
 /// Cosine of the angle at `p` in triangle (p, q, r); None when degenerate.

@@ -23,6 +23,7 @@ pub mod progress;
 pub mod scan;
 pub mod select;
 pub mod table;
+mod vec3;
 pub mod volume;
 
 pub use error::{Error, Result};

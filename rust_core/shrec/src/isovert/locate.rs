@@ -10,6 +10,7 @@ use crate::features::{IsoVertex, Line};
 use crate::gradient::{GradientPlane, GradientSelector};
 use crate::mesh::FeatureKind;
 use crate::scan::CubeScan;
+use crate::vec3::dot;
 use crate::volume::{Gradients, Volume};
 use rayon::prelude::*;
 
@@ -73,9 +74,8 @@ fn agreeing_planes(
     }
     let cos_limit = limit.to_radians().cos();
     let agree = |p: &GradientPlane| {
-        let g = p.gradient;
-        let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-        len > 0.0 && ((g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / len).abs() >= cos_limit
+        let len = dot(p.gradient, p.gradient).sqrt();
+        len > 0.0 && (dot(p.gradient, n) / len).abs() >= cos_limit
     };
     let kept: Vec<GradientPlane> = planes.iter().filter(|p| agree(p)).copied().collect();
     (!kept.is_empty() && kept.len() < planes.len()).then_some(kept)

@@ -16,6 +16,7 @@
 
 use super::checks::Reject;
 use super::state::{Merger, Ring};
+use crate::vec3::{cross, dot, sub};
 
 /// One triangle of the tests: `c~`'s vertex and the two others.
 #[derive(Debug, Clone, Copy)]
@@ -107,22 +108,6 @@ impl Merger<'_> {
             Err(Reject::Fold)
         }
     }
-}
-
-fn sub(p: [f64; 3], q: [f64; 3]) -> [f64; 3] {
-    [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
-}
-
-fn dot(u: [f64; 3], v: [f64; 3]) -> f64 {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-}
-
-fn cross(u: [f64; 3], v: [f64; 3]) -> [f64; 3] {
-    [
-        u[1] * v[2] - u[2] * v[1],
-        u[2] * v[0] - u[0] * v[2],
-        u[0] * v[1] - u[1] * v[0],
-    ]
 }
 
 /// Angle between two vectors in radians; `None` when one of them is zero.

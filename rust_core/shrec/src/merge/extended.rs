@@ -8,6 +8,7 @@
 //! 5x5x5 region around it).
 
 use super::state::{Coords, Merger, Step, EDGE_OFFSETS, FACET_OFFSETS, NEIGHBOUR_CLASSES};
+use crate::vec3::distance_to_line;
 
 /// Selected cubes farther apart than this cannot both have a cube whose
 /// facets lie on the boundaries of their 3x3x3 regions.
@@ -188,14 +189,6 @@ impl Merger<'_> {
 pub(super) struct BoundaryCell {
     cube: u32,
     regions: Vec<Coords>,
-}
-
-/// Euclidean distance from `q` to the line through `p` with unit direction `dir`.
-fn distance_to_line(q: [f64; 3], p: [f64; 3], dir: [f64; 3]) -> f64 {
-    let v = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-    let t = v[0] * dir[0] + v[1] * dir[1] + v[2] * dir[2];
-    let w = [v[0] - t * dir[0], v[1] - t * dir[1], v[2] - t * dir[2]];
-    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
 }
 
 fn add(p: Coords, d: Coords) -> Coords {

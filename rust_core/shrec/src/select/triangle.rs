@@ -16,6 +16,7 @@
 //! degenerate, as a collinear one is).
 
 use super::state::{cube_distance, Coords, Engine, Picked};
+use crate::vec3::{dot, sub};
 
 /// Cube distance below which two 3x3x3 regions overlap.
 pub(crate) const REGION_OVERLAP_REACH: i64 = 2;
@@ -35,14 +36,6 @@ pub(crate) fn connected(e: &Engine<'_>, a: Coords, b: Coords) -> bool {
         }
     }
     false
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// True when the triangle `p` has an angle whose cosine is <= `cos_max`
