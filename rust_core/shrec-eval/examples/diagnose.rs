@@ -76,7 +76,7 @@ fn main() {
                 format!("cov{:?}", grid.cube_coords(scan.active[by as usize]))
             }
         };
-        let tgt = match tr.merge.target[a] {
+        let tgt = match tr.merge.vertex_target[v as usize] {
             Some(s) if s as usize != a => {
                 format!(" ->{:?}", grid.cube_coords(scan.active[s as usize]))
             }
@@ -109,8 +109,38 @@ fn main() {
         for (a, &cube) in scan.active.iter().enumerate() {
             let cc = grid.cube_coords(cube);
             if (0..3).all(|i| (cc[i] as i64 - c[i]).abs() <= r) {
-                let v = tr.dual.first_vertex[a];
-                println!("  near: {}", describe(v));
+                let first = tr.dual.first_vertex[a];
+                let end = tr
+                    .dual
+                    .first_vertex
+                    .get(a + 1)
+                    .copied()
+                    .unwrap_or(tr.dual.num_vertices() as u32);
+                for v in first..end {
+                    println!("  near: {}", describe(v));
+                    if args.iter().any(|x| x == "why") {
+                        let input = shrec::merge::MergeInput {
+                            grid: &grid,
+                            scan: &scan,
+                            dual: &tr.dual,
+                            isov: &tr.isov,
+                            selection: &tr.selection,
+                            vertex_positions: &tr.unmerged,
+                        };
+                        for (c, why) in shrec::merge::explain_rejections(
+                            &input,
+                            &params.merge,
+                            &tr.merge,
+                            v as usize,
+                        ) {
+                            println!(
+                                "     merge v{v} into {:?}: {}",
+                                grid.cube_coords(scan.active[c]),
+                                why.unwrap_or_else(|| "passes now".into())
+                            );
+                        }
+                    }
+                }
             }
         }
         return;
@@ -136,8 +166,7 @@ fn main() {
             println!("   {}", describe(v));
         }
         for v in tri {
-            let a = tr.dual.vertex_cube[v as usize] as usize;
-            if tr.merge.target[a].is_none() {
+            if tr.merge.vertex_target[v as usize].is_none() {
                 let input = shrec::merge::MergeInput {
                     grid: &grid,
                     scan: &scan,
@@ -147,7 +176,7 @@ fn main() {
                     vertex_positions: &tr.unmerged,
                 };
                 for (c, why) in
-                    shrec::merge::explain_rejections(&input, &params.merge, &tr.merge, a)
+                    shrec::merge::explain_rejections(&input, &params.merge, &tr.merge, v as usize)
                 {
                     println!(
                         "     merge v{v} into {:?}: {}",

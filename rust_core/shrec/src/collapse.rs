@@ -76,9 +76,9 @@ pub fn unmerged_positions(
         .collect()
 }
 
-/// The collapse map M of section 10 on dual vertices: a vertex of a cube
-/// merged with (or equal to) selected cube s maps to s's first vertex, any
-/// other vertex to itself. Returns the map, the final unit-grid positions
+/// The collapse map M of section 10 on dual vertices: a vertex merged with
+/// selected cube s (or one of s's own) maps to s's first vertex, any other
+/// vertex to itself. Returns the map, the final unit-grid positions
 /// indexed by dual vertex (meaningful for vertices that map to themselves),
 /// and the feature kind of each.
 pub fn collapse(
@@ -92,8 +92,7 @@ pub fn collapse(
     let mut positions = unmerged.to_vec();
     let mut kinds = vec![FeatureKind::Smooth; n];
     for v in 0..n {
-        let a = dual.vertex_cube[v] as usize;
-        match merge.target[a] {
+        match merge.vertex_target[v] {
             Some(s) => {
                 let rep = dual.first_vertex[s as usize];
                 map.push(rep);

@@ -420,12 +420,12 @@ fn sharp(
     } else {
         merge_mergesharp(&input)
     };
-    stages.stats.merged_cubes = map
-        .target
-        .iter()
-        .zip(&selection.state)
-        .filter(|(t, s)| t.is_some() && **s != CubeState::Selected)
-        .count();
+    let mut merged = vec![false; scan.active.len()];
+    for (v, t) in map.vertex_target.iter().enumerate() {
+        let a = dv.vertex_cube[v] as usize;
+        merged[a] |= t.is_some() && selection.state[a] != CubeState::Selected;
+    }
+    stages.stats.merged_cubes = merged.iter().filter(|&&m| m).count();
     stages.done("merging", 0.8)?;
 
     let (vertex_map, unit_positions, kinds) = collapse(&dv, &isov, &map, &unmerged);

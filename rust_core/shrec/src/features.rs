@@ -8,6 +8,7 @@
 //! Per-cube vectors are indexed by the cube's position in
 //! [`crate::scan::CubeScan::active`] (its "active index").
 
+use crate::dual::DualVertices;
 use crate::mesh::FeatureKind;
 
 /// A line: a point on it and a unit direction.
@@ -54,10 +55,53 @@ pub struct Selection {
     pub order: Vec<u32>,
 }
 
-/// The outcome of section 8: per active cube, the active index of the selected
-/// cube whose vertex its vertices merge into (a selected cube maps to itself),
-/// or `None` when the cube keeps its own vertices.
+/// The outcome of section 8: per isosurface vertex, the active index of the
+/// selected cube whose vertex it merges into (every vertex of a selected cube
+/// maps to that cube), or `None` when it keeps its own position.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MergeMap {
+    /// Per dual vertex (see [`crate::dual::DualVertices`]).
+    pub vertex_target: Vec<Option<u32>>,
+    /// Per active cube: the common target of all its vertices, `None` when
+    /// some vertex is unmerged or its vertices went to different cubes.
     pub target: Vec<Option<u32>>,
+}
+
+impl MergeMap {
+    /// From a map over dual vertices.
+    pub fn from_vertices(dual: &DualVertices, vertex_target: Vec<Option<u32>>) -> Self {
+        let n = dual.first_vertex.len();
+        let target = (0..n)
+            .map(|a| {
+                let first = dual.first_vertex[a] as usize;
+                let end = dual
+                    .first_vertex
+                    .get(a + 1)
+                    .map_or(vertex_target.len(), |&x| x as usize);
+                let t = vertex_target[first];
+                vertex_target[first..end]
+                    .iter()
+                    .all(|&x| x == t)
+                    .then_some(t)
+                    .flatten()
+            })
+            .collect();
+        Self {
+            vertex_target,
+            target,
+        }
+    }
+
+    /// From a map over active cubes (every vertex of a cube goes with it).
+    pub fn from_cubes(dual: &DualVertices, target: Vec<Option<u32>>) -> Self {
+        let vertex_target = dual
+            .vertex_cube
+            .iter()
+            .map(|&a| target[a as usize])
+            .collect();
+        Self {
+            vertex_target,
+            target,
+        }
+    }
 }

@@ -1,14 +1,15 @@
 //! The six merging tests of section 8.2 (tests 4 and 5 are in
-//! [`super::distortion`]). Each takes the current map as it is, so a caller
-//! trying a pair or triple maps the other members first.
+//! [`super::distortion`]), for one isosurface vertex `v` of cube `c~`. Each
+//! takes the current map as it is, so a caller trying a pair or triple maps
+//! the other members first.
 
-use super::state::{Coords, Merger};
-use crate::cube::facet_is_ambiguous;
+use super::state::{Coords, Merger, Vert};
+use crate::cube::{edge_corners, facet_corners, facet_is_ambiguous};
 
-/// Why a cube may not merge with a selected cube: the first failing test.
+/// Why a vertex may not merge with a selected cube: the first failing test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Reject {
-    /// Test 1: some isosurface vertex of the cube is not connected.
+    /// Test 1: no quadrilateral joins the vertex to a vertex mapped to `c`.
     NotConnected,
     /// Test 2: merging would put an edge between two selected vertices in
     /// four polygons.
@@ -24,40 +25,40 @@ pub(super) enum Reject {
 }
 
 impl Merger<'_> {
-    /// All six tests for merging cube `a` with selected cube `c`, cheapest first.
-    pub fn check(&self, a: u32, c: u32) -> Result<(), Reject> {
-        self.test_connection(a, c)?;
-        self.test_ambiguous_facets(a, c)?;
-        self.test_manifold(a, c)?;
-        self.test_between(a, c)?;
-        self.test_small_angle(a, c)?;
-        self.test_fold(a, c)
+    /// All six tests for merging vertex `v` with selected cube `c`, cheapest first.
+    pub fn check(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.test_connection(v, c)?;
+        self.test_ambiguous_facets(v, c)?;
+        self.test_manifold(v, c)?;
+        self.test_between(v, c)?;
+        self.test_small_angle(v, c)?;
+        self.test_fold(v, c)
     }
 
-    /// Test 1: every isosurface vertex of `a` owns an active edge lying in a
-    /// cube mapped to `c`.
-    pub fn test_connection(&self, a: u32, c: u32) -> Result<(), Reject> {
-        let all = (1u8 << self.num_vertices(a)) - 1;
-        if self.connected_mask(a, c) == all {
+    /// Test 1: some quadrilateral around `v` has a corner mapped to `c`.
+    pub fn test_connection(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        if self.connected(v, c) {
             Ok(())
         } else {
             Err(Reject::NotConnected)
         }
     }
 
-    /// Test 2: for each selected `c' != c` connected to both `a` and `c`, some
-    /// quadrilateral dual to an active edge of `a` has vertices in `a`, `c`
-    /// and `c'`.
-    pub fn test_manifold(&self, a: u32, c: u32) -> Result<(), Reject> {
-        for other in self.connected_selected(a) {
+    /// Test 2: for each selected `c' != c` connected to both `v` and `c`, some
+    /// quadrilateral around `v` has corners mapped to `c` and to `c'`.
+    pub fn test_manifold(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        let a = self.cube_of(v);
+        for other in self.connected_selected(v) {
             if other == c || !self.selected_connected(other, c) {
                 continue;
             }
-            let shared = self.active_edges(a).any(|(e, _)| {
+            let shared = self.edges_of(v).any(|e| {
                 let ring = self.ring(a, e);
                 ring.complete()
-                    && ring.others().any(|d| self.target(d) == Some(c))
-                    && ring.others().any(|d| self.target(d) == Some(other))
+                    && self.ring_vertices(&ring).any(|u| self.target(u) == Some(c))
+                    && self
+                        .ring_vertices(&ring)
+                        .any(|u| self.target(u) == Some(other))
             });
             if !shared {
                 return Err(Reject::Manifold);
@@ -67,13 +68,13 @@ impl Merger<'_> {
     }
 
     /// Test 3: when `c` is a 1D cube, no other selected 1D cube connected to
-    /// `a` may lie between `c` and a third one.
-    pub fn test_between(&self, a: u32, c: u32) -> Result<(), Reject> {
+    /// `v` may lie between `c` and a third one.
+    pub fn test_between(&self, v: Vert, c: u32) -> Result<(), Reject> {
         if self.is_zero_d(c) {
             return Ok(());
         }
         let others: Vec<Coords> = self
-            .connected_selected(a)
+            .connected_selected(v)
             .into_iter()
             .filter(|&s| s != c && !self.is_zero_d(s))
             .map(|s| self.coords(s))
@@ -89,28 +90,48 @@ impl Merger<'_> {
         Ok(())
     }
 
-    /// Test 6: a cube with several vertices merges only when every neighbour
-    /// across one of its ambiguous facets is mapped to `c`.
-    pub fn test_ambiguous_facets(&self, a: u32, c: u32) -> Result<(), Reject> {
-        if self.num_vertices(a) < 2 {
+    /// Test 6: in a cube with several vertices merging as a whole, for each
+    /// ambiguous facet that `v`'s sheet crosses, the vertex of the cube
+    /// across that facet on the same sheet must already be mapped to `c`.
+    /// Once single vertices merge on their own ([`Merger::per_vertex`]) the
+    /// test no longer applies: it keeps the sheets of one cube together when
+    /// the cube moves as one, and a vertex moving alone takes no other sheet
+    /// with it. (Along a thin wedge, such as the 60-degree edge of the
+    /// cone, every cube of the second sheet shares an ambiguous facet with
+    /// the next, and the test would refuse the whole row.)
+    pub fn test_ambiguous_facets(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        let a = self.cube_of(v);
+        if self.num_vertices(a) < 2 || self.per_vertex {
             return Ok(());
         }
         let config = self.input.scan.configs[self.input.scan.active[a as usize]];
-        let p = self.coords(a);
         for f in 0..6 {
             if !facet_is_ambiguous(config, f) {
                 continue;
             }
-            let mut q = p;
-            q[f / 2] += if f & 1 == 1 { 1 } else { -1 };
-            if let Some(b) = self.cube_at(q) {
-                if self.target(b) != Some(c) {
-                    return Err(Reject::AmbiguousFacet);
+            let mut across: Coords = [0; 3];
+            across[f / 2] = if f & 1 == 1 { 1 } else { -1 };
+            for e in self.edges_of(v).filter(|&e| edge_in_facet(e, f)) {
+                let ring = self.ring(a, e);
+                let Some(s) = (1..4).find(|&s| ring.offsets[s] == across) else {
+                    continue;
+                };
+                if let Some(u) = self.ring_vertex(&ring, s) {
+                    if self.target(u) != Some(c) {
+                        return Err(Reject::AmbiguousFacet);
+                    }
                 }
             }
         }
         Ok(())
     }
+}
+
+/// True when both corners of local edge `e` are corners of facet `f`.
+fn edge_in_facet(e: usize, f: usize) -> bool {
+    let (lo, hi) = edge_corners(e);
+    let corners = facet_corners(f);
+    corners.contains(&lo) && corners.contains(&hi)
 }
 
 /// The paper's "between": `x` lies in the box with corners `a` and `b` and is

@@ -1,9 +1,9 @@
 //! The distortion tests of section 8.3 (merging tests 4 and 5).
 //!
-//! For each quadrilateral `q` dual to an active edge `e` of the cube `c~`
-//! being merged, the diagonal through `c~`'s vertex `w~` splits `q` into two
-//! triangles `(w~, w', w'')`. Triangles with a covered cube that is not
-//! merged yet are skipped (section 8.3); merging replaces `w~` by the
+//! For each quadrilateral `q` around the vertex `w~` of cube `c~` being
+//! merged, the diagonal through `w~` splits `q` into two triangles
+//! `(w~, w', w'')`. Triangles with a covered vertex that is not merged yet
+//! are skipped (section 8.3); merging replaces `w~` by the
 //! selected vertex `w`:
 //!
 //! ```text
@@ -15,7 +15,7 @@
 //! ```
 
 use super::checks::Reject;
-use super::state::{Merger, Ring};
+use super::state::{Merger, Ring, Vert};
 use crate::vec3::{cross, dot, sub};
 
 /// One triangle of the tests: `c~`'s vertex and the two others.
@@ -32,16 +32,17 @@ pub(super) struct TestTriangle {
 }
 
 impl Merger<'_> {
-    /// The triangles tests 4 and 5 look at when merging cube `a`.
-    pub fn test_triangles(&self, a: u32, c: u32) -> Vec<TestTriangle> {
+    /// The triangles tests 4 and 5 look at when merging vertex `v`.
+    pub fn test_triangles(&self, v: Vert, c: u32) -> Vec<TestTriangle> {
+        let a = self.cube_of(v);
         let mut out = Vec::new();
-        for (e, _) in self.active_edges(a) {
+        for e in self.edges_of(v) {
             let ring = self.ring(a, e);
             if !ring.complete() {
                 continue;
             }
             for (i, j) in [(1, 2), (2, 3)] {
-                if let Some(t) = self.triangle(&ring, i, j, c) {
+                if let Some(t) = self.triangle(v, &ring, i, j, c) {
                     out.push(t);
                 }
             }
@@ -49,31 +50,30 @@ impl Merger<'_> {
         out
     }
 
-    fn triangle(&self, ring: &Ring, i: usize, j: usize, c: u32) -> Option<TestTriangle> {
-        let cube = |s: usize| ring.cubes[s].expect("complete ring");
-        let (a, bi, bj) = (cube(0), cube(i), cube(j));
-        // A cube that is covered but not merged may still move: its triangle
-        // says nothing yet (section 8.3). A mapped cube is final, so its
-        // triangles are tested unless merging `a` collapses them (both
+    fn triangle(&self, v: Vert, ring: &Ring, i: usize, j: usize, c: u32) -> Option<TestTriangle> {
+        let vi = self.ring_vertex(ring, i)?;
+        let vj = self.ring_vertex(ring, j)?;
+        // A vertex that is covered but not merged may still move: its
+        // triangle says nothing yet (section 8.3). A mapped vertex is final,
+        // so its triangles are tested unless merging `v` collapses them (both
         // others mapped to one selected cube, or one of them to `c`).
-        let unsettled = |x: u32| self.target(x).is_none() && self.counts_as_covered(x);
-        if unsettled(bi) || unsettled(bj) {
+        let unsettled = |x: Vert| self.target(x).is_none() && self.counts_as_covered(x);
+        if unsettled(vi) || unsettled(vj) {
             return None;
         }
-        let (ti, tj) = (self.target(bi), self.target(bj));
+        let (ti, tj) = (self.target(vi), self.target(vj));
         if (ti.is_some() && ti == tj) || ti == Some(c) || tj == Some(c) {
             return None;
         }
-        let p = self.coords(a);
+        let p = self.coords(self.cube_of(v));
         let centre = |s: usize| {
             let o = ring.offsets[s];
             [0, 1, 2].map(|t| (p[t] + o[t]) as f64 + 0.5)
         };
-        let tilde = self.input.vertex_positions[self.vertex(a, ring.edges[0]) as usize];
         Some(TestTriangle {
-            tilde,
-            w1: self.position(self.vertex(bi, ring.edges[i])),
-            w2: self.position(self.vertex(bj, ring.edges[j])),
+            tilde: self.input.vertex_positions[v as usize],
+            w1: self.position(vi),
+            w2: self.position(vj),
             centres: [centre(0), centre(i), centre(j)],
             axis: ring.axis,
         })
@@ -81,10 +81,10 @@ impl Merger<'_> {
 
     /// Test 4: no tested triangle `(w, w', w'')` has an angle below the
     /// minimum at `w'` or at `w''`.
-    pub fn test_small_angle(&self, a: u32, c: u32) -> Result<(), Reject> {
+    pub fn test_small_angle(&self, v: Vert, c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
         let ok = self
-            .test_triangles(a, c)
+            .test_triangles(v, c)
             .iter()
             .all(|t| small_angle_ok(w, t.w1, t.w2, self.min_angle));
         if ok {
@@ -96,9 +96,9 @@ impl Merger<'_> {
 
     /// Test 5: every tested triangle passes the normal test or the
     /// orientation test.
-    pub fn test_fold(&self, a: u32, c: u32) -> Result<(), Reject> {
+    pub fn test_fold(&self, v: Vert, c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
-        let ok = self.test_triangles(a, c).iter().all(|t| {
+        let ok = self.test_triangles(v, c).iter().all(|t| {
             normal_ok(t.tilde, w, t.w1, t.w2, self.max_normal_change)
                 || orientation_ok(w, t.w1, t.w2, t.centres, t.axis)
         });

@@ -15,9 +15,9 @@ use crate::vec3::distance_to_line;
 const BOUNDARY_REACH: i64 = 4;
 
 impl Merger<'_> {
-    /// First step of 8.5: each unmerged cube `a` of `R3(c)` paired with every
-    /// unmerged active cube sharing a vertex with `a`, merged with `c` by the
-    /// pair procedure of 8.4.
+    /// First step of 8.5: each free vertex of a cube `a` of `R3(c)` paired
+    /// with every free vertex of the active cubes sharing a grid vertex with
+    /// `a`, merged with `c` by the pair procedure of 8.4.
     pub fn vertex_pair_pass(&mut self) -> bool {
         let mut changed = false;
         for c in self.selected_in_order() {
@@ -31,11 +31,11 @@ impl Merger<'_> {
                     };
                     'partner: for offsets2 in NEIGHBOUR_CLASSES {
                         for &d2 in offsets2 {
-                            if !self.is_free(a) {
+                            if self.free_vertices(a).is_empty() {
                                 break 'partner;
                             }
                             if let Some(b) = self.neighbour(a, d2) {
-                                changed |= self.try_group(&[a, b], c);
+                                changed |= self.try_cube_pair(a, b, c);
                             }
                         }
                     }
@@ -57,10 +57,7 @@ impl Merger<'_> {
                 continue;
             }
             for cell in list {
-                if self.is_free(cell.cube) && self.check(cell.cube, c).is_ok() {
-                    self.assign(cell.cube, c);
-                    changed = true;
-                }
+                changed |= self.try_units(cell.cube, c);
             }
         }
         self.boundary = Some(cells);
@@ -82,7 +79,7 @@ impl Merger<'_> {
                 let a = cell.cube;
                 let p = self.coords(a);
                 for &d2 in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS) {
-                    if !self.is_free(a) {
+                    if self.free_vertices(a).is_empty() {
                         break;
                     }
                     let pb = add(p, d2);
@@ -90,7 +87,7 @@ impl Merger<'_> {
                         continue;
                     }
                     if let Some(b) = self.cube_at(pb) {
-                        changed |= self.try_group(&[a, b], c);
+                        changed |= self.try_cube_pair(a, b, c);
                     }
                 }
             }
@@ -119,13 +116,19 @@ impl Merger<'_> {
                 let Some(a) = self.neighbour(c, *d) else {
                     continue;
                 };
-                if !self.is_free(a) {
-                    continue;
-                }
-                let q = self.input.isov[a as usize].centroid;
-                if distance_to_line(q, iv.location, line.dir) <= reach && self.check(a, c).is_ok() {
-                    self.assign(a, c);
-                    changed = true;
+                let several = self.num_vertices(a) > 1;
+                for unit in self.units(a).iter() {
+                    // Single vertices of a cube with several sit at the
+                    // centroid of their own crossings; whole cubes at the
+                    // cube's.
+                    let q = match unit[..] {
+                        [v] if several => self.input.vertex_positions[v as usize],
+                        _ => self.input.isov[a as usize].centroid,
+                    };
+                    if distance_to_line(q, iv.location, line.dir) > reach {
+                        continue;
+                    }
+                    changed |= self.try_unit(unit, c);
                 }
             }
         }

@@ -7,7 +7,7 @@ use crate::features::{CubeState, MergeMap};
 /// (`CubeState::Covered { by }`), without any test; selected cubes map to
 /// themselves and free cubes keep their vertices.
 pub fn merge_mergesharp(input: &MergeInput) -> MergeMap {
-    let target = input
+    let target: Vec<Option<u32>> = input
         .selection
         .state
         .iter()
@@ -18,5 +18,5 @@ pub fn merge_mergesharp(input: &MergeInput) -> MergeMap {
             CubeState::Covered { by } => Some(by),
         })
         .collect();
-    MergeMap { target }
+    MergeMap::from_cubes(input.dual, target)
 }

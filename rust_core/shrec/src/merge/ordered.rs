@@ -6,7 +6,7 @@ impl Merger<'_> {
     /// One round of ordered merging: for the selected 0D cubes, first all
     /// facet neighbours, then all edge neighbours, then all vertex
     /// neighbours; then the same for the selected 1D cubes. Returns true when
-    /// some cube merged.
+    /// some vertex merged.
     pub fn ordered_pass(&mut self) -> bool {
         let mut changed = false;
         let steps = [Step::Facet, Step::Edge, Step::Vertex];
@@ -25,15 +25,12 @@ impl Merger<'_> {
         changed
     }
 
-    /// Merge the unmerged active cube at offset `d` from `c` with `c` if it
-    /// passes every test.
+    /// Merge the free vertices of the active cube at offset `d` from `c`
+    /// with `c`, as one unit or one by one (see [`Merger::units`]).
     fn try_single(&mut self, c: u32, d: [i64; 3]) -> bool {
         match self.neighbour(c, d) {
-            Some(a) if self.is_free(a) && self.check(a, c).is_ok() => {
-                self.assign(a, c);
-                true
-            }
-            _ => false,
+            Some(a) => self.try_units(a, c),
+            None => false,
         }
     }
 }

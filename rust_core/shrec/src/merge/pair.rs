@@ -1,13 +1,13 @@
 //! Group merging: the pair merging of section 8.4 and the procedure that
 //! pairs and triples share.
 
-use super::state::{Merger, Step, EDGE_OFFSETS, FACET_OFFSETS, NEIGHBOUR_CLASSES};
+use super::state::{Merger, Step, Vert, EDGE_OFFSETS, FACET_OFFSETS, NEIGHBOUR_CLASSES};
 
 impl Merger<'_> {
-    /// Merge every cube of `group` with `c` when each passes all tests with
+    /// Merge every vertex of `group` with `c` when each passes all tests with
     /// the others tentatively mapped to `c`, and the group hangs together with
     /// `c` (see the module documentation). Returns true when it merged.
-    pub fn try_group(&mut self, group: &[u32], c: u32) -> bool {
+    pub fn try_group(&mut self, group: &[Vert], c: u32) -> bool {
         for (i, &g) in group.iter().enumerate() {
             if !self.is_free(g) || group[..i].contains(&g) {
                 return false;
@@ -35,9 +35,12 @@ impl Merger<'_> {
     }
 
     /// True when some member is connected to `c` as the map stands and every
-    /// member can be reached from such members through active facets or
-    /// edges shared inside the group.
-    fn group_reaches(&self, group: &[u32], c: u32) -> bool {
+    /// member can be reached from such members through quadrilaterals shared
+    /// inside the group or through a vertex of the same cube (a cube merging
+    /// whole hangs together through any of its vertices, as in section 8.2's
+    /// cube-level connection; test 1 still asks each vertex for a
+    /// quadrilateral reaching `c` once the others are mapped).
+    fn group_reaches(&self, group: &[Vert], c: u32) -> bool {
         let mut reached: Vec<bool> = group.iter().map(|&g| self.connected(g, c)).collect();
         loop {
             let mut grew = false;
@@ -45,8 +48,11 @@ impl Merger<'_> {
                 if reached[i] {
                     continue;
                 }
-                let touches = (0..group.len())
-                    .any(|j| reached[j] && self.shares_active_edge(group[i], group[j]));
+                let touches = (0..group.len()).any(|j| {
+                    reached[j]
+                        && (self.share_quad(group[i], group[j])
+                            || self.cube_of(group[i]) == self.cube_of(group[j]))
+                });
                 if touches {
                     reached[i] = true;
                     grew = true;
@@ -59,7 +65,7 @@ impl Merger<'_> {
     }
 
     /// One round of pair merging (8.4): for each selected cube `c` (0D first),
-    /// pairs of unmerged cubes of `R3(c)` sharing a facet or an edge.
+    /// pairs of free vertices of two cubes of `R3(c)` sharing a facet or an edge.
     pub fn pair_pass(&mut self) -> bool {
         let mut changed = false;
         for c in self.selected_in_order() {
@@ -72,16 +78,53 @@ impl Merger<'_> {
                         continue;
                     };
                     for &d2 in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS) {
-                        if !self.is_free(a) {
+                        if self.free_vertices(a).is_empty() {
                             break;
                         }
                         let Some(b) = self.neighbour(a, d2) else {
                             continue;
                         };
-                        if self.in_r3(b, c) && self.try_group(&[a, b], c) {
-                            changed = true;
+                        if self.in_r3(b, c) {
+                            changed |= self.try_cube_pair(a, b, c);
                         }
                     }
+                }
+            }
+        }
+        changed
+    }
+
+    /// Merge each unit of cube `a` with `c` when it passes every test.
+    pub fn try_units(&mut self, a: u32, c: u32) -> bool {
+        let mut changed = false;
+        for unit in self.units(a).iter() {
+            changed |= self.try_unit(unit, c);
+        }
+        changed
+    }
+
+    /// Merge one unit (a vertex, or the free vertices of one cube) with `c`
+    /// when it passes every test.
+    pub fn try_unit(&mut self, unit: &[Vert], c: u32) -> bool {
+        match *unit {
+            [v] if self.is_free(v) && self.check(v, c).is_ok() => {
+                self.assign(v, c);
+                true
+            }
+            [_] => false,
+            _ => self.try_group(unit, c),
+        }
+    }
+
+    /// Try every pair of a unit of cube `a` and one of cube `b`.
+    pub fn try_cube_pair(&mut self, a: u32, b: u32, c: u32) -> bool {
+        let mut changed = false;
+        let (units_a, units_b) = (self.units(a), self.units(b));
+        for ua in units_a.iter() {
+            for ub in units_b.iter() {
+                let group = ua.with(ub);
+                if group.iter().all(|&v| self.is_free(v)) && self.try_group(&group, c) {
+                    changed = true;
                 }
             }
         }

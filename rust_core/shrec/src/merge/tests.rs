@@ -170,7 +170,7 @@ fn defaults_are_the_paper_values() {
     let p = MergeParams::default();
     assert_eq!(p.min_triangle_angle_deg, 5.0);
     assert_eq!(p.max_normal_change_deg, 30.0);
-    assert!(p.extended && p.pair_merging && p.triple_merging);
+    assert!(p.extended && p.pair_merging && p.triple_merging && p.per_vertex);
     let back: MergeParams = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
     assert_eq!(back, p);
     let partial: MergeParams = serde_json::from_str(r#"{"extended": false}"#).unwrap();
@@ -397,26 +397,46 @@ fn ambiguous_pair() -> (Fixture, u32, u32, u32) {
 fn ambiguous_facet_test_and_per_vertex_connection() {
     let (fx, a, b, c) = ambiguous_pair();
     let mut m = fx.merger();
-    assert_eq!(m.test_ambiguous_facets(a, c), Err(Reject::AmbiguousFacet));
-    assert_eq!(m.test_ambiguous_facets(b, c), Err(Reject::AmbiguousFacet));
-    // A touches c with one of its two vertices only: connected as a cube, but
-    // merging would pinch its other sheet into c's vertex.
-    assert!(m.connected(a, c));
-    assert_eq!(m.connected_mask(a, c).count_ones(), 1);
-    assert_eq!(m.test_connection(a, c), Err(Reject::NotConnected));
-    // With B merged with c, both tests accept A.
-    m.assign(b, c);
-    assert_eq!(m.test_ambiguous_facets(a, c), Ok(()));
-    assert_eq!(m.test_connection(a, c), Ok(()));
+    let (va, vb) = (m.vertices(a), m.vertices(b));
+    // Both sheets of each cube cross the ambiguous facet x = 2.
+    for v in va.clone().chain(vb.clone()) {
+        assert_eq!(m.test_ambiguous_facets(v, c), Err(Reject::AmbiguousFacet));
+    }
+    // A touches c with one of its two vertices only: the cube cannot merge
+    // whole, since that would pinch its other sheet into c's vertex.
+    let touching: Vec<u32> = va.clone().filter(|&v| m.connected(v, c)).collect();
+    assert_eq!(touching.len(), 1);
+    let other_sheet = va.clone().find(|v| !touching.contains(v)).unwrap();
+    assert_eq!(m.test_connection(other_sheet, c), Err(Reject::NotConnected));
+    assert!(!m.try_group(&va.clone().collect::<Vec<_>>(), c));
+    // With B merged with c, both tests accept both vertices of A.
+    for v in vb.clone() {
+        m.assign(v, c);
+    }
+    for v in va.clone() {
+        assert_eq!(m.test_ambiguous_facets(v, c), Ok(()));
+        assert_eq!(m.test_connection(v, c), Ok(()));
+    }
     // Merged with another selected cube does not count.
     let mut m = fx.merger();
     let other = fx.at([2, 2, 2]);
-    m.assign(b, other);
-    assert_eq!(m.test_ambiguous_facets(a, c), Err(Reject::AmbiguousFacet));
-    // One-vertex cubes are not constrained.
+    for v in vb.clone() {
+        m.assign(v, other);
+    }
+    for v in va.clone() {
+        assert_eq!(m.test_ambiguous_facets(v, c), Err(Reject::AmbiguousFacet));
+    }
+    // Once single vertices merge on their own the test no longer applies.
+    m.start_per_vertex();
+    for v in va.clone() {
+        assert_eq!(m.test_ambiguous_facets(v, c), Ok(()));
+    }
+    // One-vertex cubes are never constrained.
+    let m = fx.merger();
     let single = fx.at([2, 0, 0]);
     assert_eq!(m.num_vertices(single), 1);
-    assert_eq!(m.test_ambiguous_facets(single, c), Ok(()));
+    let vs = m.vertices(single).start;
+    assert_eq!(m.test_ambiguous_facets(vs, c), Ok(()));
 }
 
 #[test]
@@ -441,6 +461,33 @@ fn pair_merging_resolves_an_ambiguous_facet_deadlock() {
     let map = fx.merge(&with_pairs);
     assert_eq!(map.target[a as usize], Some(c));
     assert_eq!(map.target[b as usize], Some(c));
+}
+
+#[test]
+fn a_vertex_merges_without_the_other_sheet_of_its_cube() {
+    let (fx, a, _, c) = ambiguous_pair();
+    let only_singles = |per_vertex| MergeParams {
+        pair_merging: false,
+        triple_merging: false,
+        extended: false,
+        per_vertex,
+        ..MergeParams::default()
+    };
+    let m = fx.merger();
+    let touching = m.vertices(a).find(|&v| m.connected(v, c)).unwrap();
+    let other_sheet = m.vertices(a).find(|&v| v != touching).unwrap();
+    let whole = fx.merge(&only_singles(false));
+    assert_eq!(whole.vertex_target[touching as usize], None);
+    let single = fx.merge(&only_singles(true));
+    assert_eq!(single.vertex_target[touching as usize], Some(c));
+    assert_eq!(single.vertex_target[other_sheet as usize], None);
+    // The cube as a whole is not merged: its vertices went different ways.
+    assert_eq!(single.target[a as usize], None);
+    // Collapse moves only the merged vertex.
+    let (map, _, _) = crate::collapse::collapse(&fx.dual, &fx.isov, &single, &fx.positions);
+    let rep = fx.dual.first_vertex[c as usize];
+    assert_eq!(map[touching as usize], rep);
+    assert_eq!(map[other_sheet as usize], other_sheet);
 }
 
 /// X = (1,1,1) shares ambiguous facets with Y = (2,1,1) and Z = (1,2,1); all
@@ -475,38 +522,45 @@ fn ambiguous_triple() -> (Fixture, [u32; 3], u32) {
 #[test]
 fn triple_merging_resolves_what_pairs_cannot() {
     let (fx, [x, y, z], c) = ambiguous_triple();
-    {
-        let m = fx.merger();
-        assert_eq!(m.test_ambiguous_facets(x, c), Err(Reject::AmbiguousFacet));
-    }
-    let no_triples = MergeParams {
-        triple_merging: false,
+    let whole_cubes = |triple_merging| MergeParams {
+        triple_merging,
+        per_vertex: false,
         ..MergeParams::default()
     };
-    let map = fx.merge(&no_triples);
+    let cube_vertices = |m: &Merger, cubes: &[u32]| -> Vec<u32> {
+        cubes.iter().flat_map(|&g| m.vertices(g)).collect()
+    };
+    {
+        let m = fx.merger();
+        for v in m.vertices(x) {
+            assert_eq!(m.test_ambiguous_facets(v, c), Err(Reject::AmbiguousFacet));
+        }
+    }
+    let map = fx.merge(&whole_cubes(false));
     for g in [x, y, z] {
         assert_eq!(map.target[g as usize], None, "cube {g} without triples");
     }
-    // Why: X needs both Y and Z merged (test 6), Y and Z each need X.
+    // Why: X needs both Y and Z merged (test 6), Y and Z each need X, and
+    // no pair of the three passes.
     let mut m = fx.merger();
-    for (a, t) in map.target.iter().enumerate() {
-        if let Some(t) = *t {
-            if t as usize != a {
-                m.assign(a as u32, t);
-            }
-        }
+    m.replay(&map.vertex_target);
+    for pair in [[x, y], [x, z], [y, z]] {
+        let group = cube_vertices(&m, &pair);
+        assert!(!m.try_group(&group, c), "pair {pair:?}");
     }
-    for (g, h) in [(x, y), (x, z), (y, z), (z, y)] {
-        m.assign_tentative(h, c);
-        assert_eq!(m.check(g, c), Err(Reject::AmbiguousFacet), "{g} with {h}");
-        m.clear_tentative();
-    }
-    m.assign_tentative(y, c);
-    m.assign_tentative(z, c);
-    assert_eq!(m.check(x, c), Ok(()));
-    let map = fx.merge(&MergeParams::default());
+    let group = cube_vertices(&m, &[x, y, z]);
+    assert!(m.try_group(&group, c));
+    let map = fx.merge(&whole_cubes(true));
     for g in [x, y, z] {
         assert_eq!(map.target[g as usize], Some(c), "cube {g} with triples");
+    }
+    // Vertices merging on their own need no triple: test 6 is for whole cubes.
+    let map = fx.merge(&MergeParams {
+        triple_merging: false,
+        ..MergeParams::default()
+    });
+    for g in [x, y, z] {
+        assert_eq!(map.target[g as usize], Some(c), "cube {g}, single vertices");
     }
 }
 

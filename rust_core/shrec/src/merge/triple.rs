@@ -1,13 +1,14 @@
 //! Triple merging (section 8.5; its description is omitted in the paper and
 //! settled by the algorithm notes).
 
-use super::state::{Merger, Step, NEIGHBOUR_CLASSES};
+use super::state::{Merger, Step, Verts, NEIGHBOUR_CLASSES};
+use crate::table::MAX_CYCLES;
 
 impl Merger<'_> {
-    /// For each selected cube `c`, triples of unmerged active cubes around a
-    /// common grid edge, at least one of them (the one the search starts
-    /// from) in `R3(c)`; all three in `R3(c)` when extended merging is off.
-    /// A triple merges when all three pass every test with the other two
+    /// For each selected cube `c`, triples of free vertices of three active
+    /// cubes around a common grid edge, at least one cube (the one the search
+    /// starts from) in `R3(c)`; all three in `R3(c)` when extended merging is
+    /// off. A triple merges when all three pass every test with the other two
     /// mapped to `c`.
     pub fn triple_pass(&mut self) -> bool {
         let mut changed = false;
@@ -27,25 +28,57 @@ impl Merger<'_> {
         changed
     }
 
-    /// Try the triples containing `a` around each of its 12 grid edges.
+    /// Try the triples of units of `a` and of two other cubes around each of
+    /// its 12 grid edges. Single vertices around an active edge are the
+    /// corners of its quadrilateral; otherwise a cube offers its units.
     fn triples_from(&mut self, a: u32, c: u32) -> bool {
-        for e in 0..12 {
-            if !self.is_free(a) {
-                return false;
-            }
-            let ring = self.ring(a, e);
-            let others: Vec<u32> = ring
-                .others()
-                .filter(|&x| self.is_free(x) && (self.extended || self.in_r3(x, c)))
-                .collect();
-            for i in 0..others.len() {
-                for j in i + 1..others.len() {
-                    if self.try_group(&[a, others[i], others[j]], c) {
-                        return true;
+        let mut changed = false;
+        for ua in self.units(a).iter() {
+            for e in 0..12 {
+                if !ua.iter().all(|&v| self.is_free(v)) {
+                    break;
+                }
+                let ring = self.ring(a, e);
+                let on_quad = self.per_vertex && self.entry(a).edge_vertex(e).is_some();
+                if on_quad && self.vertex(a, e) != ua[0] {
+                    continue;
+                }
+                let mut others = [(0u32, Verts::EMPTY); 3 * MAX_CYCLES];
+                let mut n = 0;
+                for s in 1..4 {
+                    let Some(x) = ring.cubes[s] else {
+                        continue;
+                    };
+                    if !(self.extended || self.in_r3(x, c)) {
+                        continue;
+                    }
+                    if on_quad {
+                        let u = self.vertex(x, ring.edges[s]);
+                        if self.is_free(u) {
+                            others[n] = (x, Verts::one(u));
+                            n += 1;
+                        }
+                    } else {
+                        for u in self.units(x).iter() {
+                            others[n] = (x, *u);
+                            n += 1;
+                        }
+                    }
+                }
+                'pairs: for i in 0..n {
+                    for j in i + 1..n {
+                        if others[i].0 == others[j].0 {
+                            continue;
+                        }
+                        let group = ua.with(&others[i].1).with(&others[j].1);
+                        if self.try_group(&group, c) {
+                            changed = true;
+                            break 'pairs;
+                        }
                     }
                 }
             }
         }
-        false
+        changed
     }
 }
