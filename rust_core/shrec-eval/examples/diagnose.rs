@@ -90,14 +90,17 @@ fn main() {
         };
         let p = tr.unit_positions[tr.vertex_map[v as usize] as usize];
         format!(
-            "v{v} cube{c:?} {k} {st}{tgt} group {} pos ({:.2},{:.2},{:.2}) loc ({:.2},{:.2},{:.2})",
+            "v{v} cube{c:?} {k} {st}{tgt} group {} pos ({:.2},{:.2},{:.2}) loc ({:.2},{:.2},{:.2}) off {:.2}",
             group_size.get(&v).copied().unwrap_or(0),
             p[0],
             p[1],
             p[2],
             iv.location[0],
             iv.location[1],
-            iv.location[2]
+            iv.location[2],
+            // Field value minus the isovalue at the final position: about
+            // the distance to the surface for these distance-like fields.
+            g.instance.value_and_gradient(grid.grid_to_world(p)).0 - g.instance.isovalue()
         )
     };
     if let Some(at) = args.iter().find_map(|a| a.strip_prefix("at=")) {
@@ -235,5 +238,25 @@ fn main() {
     );
     for (v, d) in odd.iter().take(40) {
         println!("  deg {d}: {}", describe(*v));
+        if *d == 1 {
+            for (&(a, b), ts) in &edges {
+                if (a != *v && b != *v) || ts.len() != 2 {
+                    continue;
+                }
+                let angle = dihedral_deg(normal(tr.triangles[ts[0]]), normal(tr.triangles[ts[1]]));
+                if angle >= 140.0 {
+                    continue;
+                }
+                let other = if a == *v { b } else { a };
+                println!("     sharp edge to v{other} ({angle:.1} deg), across from:");
+                for &t in ts {
+                    for x in tr.triangles[t] {
+                        if x != a && x != b {
+                            println!("       {}", describe(x));
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -81,6 +81,44 @@ fn agreeing_planes(
     (!kept.is_empty() && kept.len() < planes.len()).then_some(kept)
 }
 
+/// The planes whose foot points lie within `reach` of the nearest foot point
+/// to `p`, when that excludes some of them (all in world proportions).
+///
+/// The plane of grid vertex v, g . (x - v) + s - sigma = 0, is the tangent
+/// plane at its foot point f = v - (s - sigma) g / |g|^2, which for the
+/// distance-like fields of exact data is v's nearest surface point. On a
+/// curved surface a plane fitted to tangent planes whose foot points spread
+/// over a distance d lies outside the surface by about d^2 / 2R (R the
+/// radius of curvature): a few tenths of a cube on the benchmark's balls and
+/// cones where 1,1,2.5 spacing makes the cubes long, enough to bend the
+/// triangles between neighbouring smooth vertices past the sharp-edge limit.
+/// The planes touching the surface nearest the vertex describe it best.
+fn nearest_foot_planes(
+    planes: &[GradientPlane],
+    p: [f64; 3],
+    reach: f64,
+) -> Option<Vec<GradientPlane>> {
+    if reach.is_nan() || reach < 0.0 {
+        return None;
+    }
+    let distance = |q: &GradientPlane| {
+        let gg = dot(q.gradient, q.gradient);
+        let d: [f64; 3] =
+            std::array::from_fn(|t| q.position[t] - q.offset * q.gradient[t] / gg - p[t]);
+        dot(d, d).sqrt()
+    };
+    let nearest = planes.iter().map(distance).fold(f64::INFINITY, f64::min);
+    if !nearest.is_finite() {
+        return None;
+    }
+    let kept: Vec<GradientPlane> = planes
+        .iter()
+        .filter(|q| distance(q) <= nearest + reach)
+        .copied()
+        .collect();
+    (kept.len() < planes.len()).then_some(kept)
+}
+
 /// [`locate_from_planes`] with the fit done in world proportions.
 ///
 /// The planes, centroid and cube come in unit-grid coordinates, where an
@@ -136,10 +174,23 @@ pub fn locate_in_world_metric(
                         params.singular_value_threshold,
                     )
                 });
-            let location = match refit {
+            let mut location = match refit {
                 Some(fit) if fit.num_large() == 1 => to_g(fit.phi(to_w(centroid))),
                 _ => phi(centroid),
             };
+            let reach =
+                params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min);
+            if let Some(near) = nearest_foot_planes(&world, to_w(location), reach) {
+                let fit = PlaneSvd::new(
+                    &near,
+                    to_w(centre),
+                    params.normalize_gradients,
+                    params.singular_value_threshold,
+                );
+                if let Some(fit) = fit.filter(|f| f.num_large() == 1) {
+                    location = to_g(fit.phi(to_w(centroid)));
+                }
+            }
             (location, FeatureKind::Smooth, None)
         }
         2 => {
@@ -305,6 +356,7 @@ mod tests {
         swap: true,
         plane_locations: true,
         smooth_plane_agreement_deg: 20.0,
+        smooth_foot_reach: super::super::DEFAULT_SMOOTH_FOOT_REACH,
     };
 
     #[test]
@@ -328,6 +380,48 @@ mod tests {
         let w = locate_from_planes(&planes, [0.0; 3], centroid, &plain);
         assert_eq!(w.kind, FeatureKind::Smooth);
         assert!((w.location[2] - 0.4).abs() > 1e-3, "{:?}", w.location);
+    }
+
+    #[test]
+    fn a_smooth_cube_on_a_ball_stays_on_it() {
+        // Exact distance-field planes of a ball of radius 4 at the grid
+        // vertices -1..=2 around the cube [0,1]^3; the centroid (0.5, 0.5,
+        // 0.5) lies on the sphere.
+        let r = 4.0;
+        let c = [0.5, 0.5, 0.5 - r];
+        let mut planes = Vec::new();
+        for k in -1..=2 {
+            for j in -1..=2 {
+                for i in -1..=2 {
+                    let v = [i as f64, j as f64, k as f64];
+                    let d = [v[0] - c[0], v[1] - c[1], v[2] - c[2]];
+                    let len = dot(d, d).sqrt();
+                    planes.push(GradientPlane {
+                        vertex: 0,
+                        position: v,
+                        gradient: [d[0] / len, d[1] / len, d[2] / len],
+                        offset: len - r,
+                    });
+                }
+            }
+        }
+        let off_sphere = |p: [f64; 3]| {
+            let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+            (dot(d, d).sqrt() - r).abs()
+        };
+        let centroid = [0.5, 0.5, 0.5];
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Smooth);
+        let all = IsovertParams {
+            smooth_foot_reach: -1.0,
+            ..P
+        };
+        let w = locate_from_planes(&planes, [0.0; 3], centroid, &all);
+        // All 64 planes: 0.14 outside the ball; the planes touching it
+        // within half a cube of the nearest: 0.054.
+        let (near, every) = (off_sphere(v.location), off_sphere(w.location));
+        assert!(every > 0.1, "{:?}", w.location);
+        assert!(near < 0.06 && near < 0.5 * every, "{near} vs {every}");
     }
 
     #[test]

@@ -69,6 +69,16 @@ pub const DEFAULT_MAX_OUTSIDE: f64 = 1.0;
 /// in the benchmark, curvature within a 3x3x3 neighbourhood a few degrees).
 pub const DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG: f64 = 20.0;
 
+/// A smooth cube's vertex is refitted to the gradient planes whose foot
+/// points lie within this many cubes (of the finest axis) of the foot point
+/// nearest to it (see `locate::nearest_foot_planes`). Measured on 14
+/// volumes per family, exact gradients: Cone at 1,1,2.5 spacing from 0 to 11
+/// volumes without degree errors, Cannon at 1,1,2.5 from 7 to 12, the median
+/// Cone angle distance at spacing 1 from 8.9 to 4.4 degrees; flat faces do
+/// not change (their planes coincide). From 0 to 0.5 cubes the figures
+/// barely change; at 1.5 most of the gain is lost.
+pub const DEFAULT_SMOOTH_FOOT_REACH: f64 = 0.5;
+
 /// Half a cube: the L-infinity distance from a cube's centre to its boundary.
 pub const HALF_CUBE: f64 = 0.5;
 
@@ -104,6 +114,10 @@ pub struct IsovertParams {
     /// angle (degrees) of its fitted normal when some planes disagree more
     /// (see `locate::agreeing_planes`); 0 keeps the plain fit of 6.1.
     pub smooth_plane_agreement_deg: f64,
+    /// A smooth cube's vertex is refitted to the gradient planes whose foot
+    /// points lie within this many cubes of the nearest one
+    /// ([`DEFAULT_SMOOTH_FOOT_REACH`]); negative keeps every plane.
+    pub smooth_foot_reach: f64,
 }
 
 impl Default for IsovertParams {
@@ -117,6 +131,7 @@ impl Default for IsovertParams {
             swap: true,
             plane_locations: true,
             smooth_plane_agreement_deg: DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG,
+            smooth_foot_reach: DEFAULT_SMOOTH_FOOT_REACH,
         }
     }
 }
