@@ -148,6 +148,20 @@ fn main() {
         }
         return;
     }
+    if let Some(limit) = args.iter().find_map(|a| a.strip_prefix("thin=")) {
+        let limit: f64 = limit.parse().expect("thin=DEGREES");
+        for (t, tri) in tr.triangles.iter().enumerate() {
+            let p = |v: u32| grid.grid_to_world(tr.unit_positions[v as usize]);
+            let angle = shrec::dual::min_angle(p(tri[0]), p(tri[1]), p(tri[2])).to_degrees();
+            if angle < limit {
+                println!("thin triangle {t}: smallest angle {angle:.2} deg");
+                for v in tri {
+                    println!("   {}", describe(*v));
+                }
+            }
+        }
+        return;
+    }
     let min_deg: f64 = args
         .iter()
         .find_map(|a| a.strip_prefix("min="))

@@ -13,6 +13,7 @@ use crate::marching_cubes::marching_cubes;
 use crate::merge::{merge, merge_mergesharp, MergeInput, MergeParams};
 use crate::mesh::FeatureKind;
 use crate::mesh::Mesh;
+use crate::needles::{collapse_needles, NeedleParams};
 use crate::orientation::Inside;
 use crate::progress::Progress;
 use crate::scan::CubeScan;
@@ -110,6 +111,9 @@ pub struct Params {
     pub merge: MergeParams,
     /// Edge flips after the collapse (SHREC only; see [`crate::flip`]).
     pub flip: FlipParams,
+    /// Needle edge collapses after the flips (SHREC only; see
+    /// [`crate::needles`]).
+    pub needles: NeedleParams,
 }
 
 impl Default for Params {
@@ -123,6 +127,7 @@ impl Default for Params {
             select: SelectParams::default(),
             merge: MergeParams::default(),
             flip: FlipParams::default(),
+            needles: NeedleParams::default(),
         }
     }
 }
@@ -146,6 +151,8 @@ pub struct Stats {
     pub merged_cubes: usize,
     /// Mesh edges flipped to remove folds and slivers ([`crate::flip`]).
     pub flipped_edges: usize,
+    /// Needle edges collapsed ([`crate::needles`]).
+    pub collapsed_needles: usize,
     pub vertices: usize,
     pub triangles: usize,
     /// Wall time of each stage in seconds, in the order they ran.
@@ -428,8 +435,8 @@ fn sharp(
     stages.stats.merged_cubes = merged.iter().filter(|&&m| m).count();
     stages.done("merging", 0.8)?;
 
-    let (vertex_map, unit_positions, kinds) = collapse(&dv, &isov, &map, &unmerged);
-    let positions: Vec<[f64; 3]> = unit_positions
+    let (vertex_map, mut unit_positions, kinds) = collapse(&dv, &isov, &map, &unmerged);
+    let mut positions: Vec<[f64; 3]> = unit_positions
         .iter()
         .map(|&p| grid.grid_to_world(p))
         .collect();
@@ -440,6 +447,11 @@ fn sharp(
     let mut triangles = triangulate(&polys, &positions, !face_positive);
     if shrec {
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
+        let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
+        if n > 0 {
+            unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
+        }
+        stages.stats.collapsed_needles = n;
     }
     stages.done("quadrilaterals", 1.0)?;
     let mesh = compact(positions, &triangles, Some(&kinds))?;

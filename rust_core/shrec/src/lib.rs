@@ -18,6 +18,7 @@ pub mod isovert;
 pub mod marching_cubes;
 pub mod merge;
 pub mod mesh;
+pub mod needles;
 pub mod orientation;
 pub mod progress;
 pub mod scan;
