@@ -26,10 +26,16 @@ fn main() {
     let spacing = if aniso { [1.0, 1.0, 2.5] } else { [1.0; 3] };
     let g = generate(family, seed, spacing).expect("generate");
     let grid = *g.volume.grid();
+    // params={"isovert":{"smooth_foot_reach":-1}} and the like, for experiments.
+    let base: Params = args
+        .iter()
+        .find_map(|a| a.strip_prefix("params="))
+        .map(|j| serde_json::from_str(j).expect("params=JSON"))
+        .unwrap_or_default();
     let params = Params {
         isovalue: g.isovalue,
         method,
-        ..Params::default()
+        ..base
     };
     let (ex, tr) =
         extract_traced(&g.volume, Some(&g.gradients), &params, &mut NoProgress).expect("extract");

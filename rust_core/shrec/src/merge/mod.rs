@@ -308,6 +308,9 @@ pub fn explain_rejections(
 ) -> Vec<(usize, Option<String>)> {
     let mut m = Merger::new(*input, params);
     m.replay(&map.vertex_target);
+    if params.per_vertex {
+        m.start_per_vertex();
+    }
     let mut out = Vec::new();
     let v = v as u32;
     if m.target(v).is_some() {
