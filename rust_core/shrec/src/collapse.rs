@@ -104,3 +104,63 @@ pub fn collapse(
     }
     (map, positions, kinds)
 }
+
+/// Remove pairs of triangles on the same three vertices with opposite
+/// orientations, which the collapse makes when two quadrilaterals on either
+/// side of a merged region map to the same three selected cubes: a fin of no
+/// area that folds back on itself (normals 180 degrees apart) and puts four
+/// triangles on each of its edges. Without the pair, the triangles around it
+/// meet edge to edge again. Returns how many triangles were removed.
+pub fn remove_opposite_pairs(triangles: &mut Vec<[u32; 3]>) -> usize {
+    use std::collections::HashMap;
+    // Rotate each triangle to start at its smallest vertex: two triangles on
+    // the same vertices then agree in the first slot, and their orientation
+    // tells from the order of the other two.
+    let key = |t: [u32; 3]| {
+        let k = (0..3).min_by_key(|&i| t[i]).unwrap_or(0);
+        [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+    };
+    let mut by_set: HashMap<[u32; 3], (Vec<usize>, Vec<usize>)> = HashMap::new();
+    for (i, &t) in triangles.iter().enumerate() {
+        let r = key(t);
+        let (set, forward) = if r[1] < r[2] {
+            ([r[0], r[1], r[2]], true)
+        } else {
+            ([r[0], r[2], r[1]], false)
+        };
+        let entry = by_set.entry(set).or_default();
+        if forward {
+            entry.0.push(i);
+        } else {
+            entry.1.push(i);
+        }
+    }
+    let mut dead = vec![false; triangles.len()];
+    for (forward, backward) in by_set.values() {
+        for (&a, &b) in forward.iter().zip(backward) {
+            dead[a] = true;
+            dead[b] = true;
+        }
+    }
+    let removed = dead.iter().filter(|&&d| d).count();
+    let mut i = 0;
+    triangles.retain(|_| {
+        i += 1;
+        !dead[i - 1]
+    });
+    removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::remove_opposite_pairs;
+
+    #[test]
+    fn opposite_twins_go_and_everything_else_stays() {
+        let mut t = vec![[0, 1, 2], [3, 4, 5], [2, 1, 0], [1, 2, 0], [4, 5, 3]];
+        // [0,1,2] and [1,2,0] are the same triangle; one of them pairs with
+        // its reverse [2,1,0], the other stays. [3,4,5] and [4,5,3] agree.
+        assert_eq!(remove_opposite_pairs(&mut t), 2);
+        assert_eq!(t, vec![[3, 4, 5], [1, 2, 0], [4, 5, 3]]);
+    }
+}

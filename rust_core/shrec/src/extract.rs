@@ -1,6 +1,6 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
-use crate::collapse::{collapse, unmerged_positions};
+use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
@@ -153,6 +153,9 @@ pub struct Stats {
     pub flipped_edges: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
+    /// Pairs of opposite triangles on the same vertices removed
+    /// ([`crate::collapse::remove_opposite_pairs`]).
+    pub removed_fins: usize,
     pub vertices: usize,
     pub triangles: usize,
     /// Wall time of each stage in seconds, in the order they ran.
@@ -446,6 +449,7 @@ fn sharp(
         .collect();
     let mut triangles = triangulate(&polys, &positions, !face_positive);
     if shrec {
+        stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
         if n > 0 {
