@@ -263,11 +263,7 @@ fn triangle_input(spacing: [f64; 3], candidate_location: [f64; 3], link: bool) -
 
 #[test]
 fn large_angle_triangles_are_rejected() {
-    // The location gap rule off: these locations lie 0.7 apart.
-    let p = SelectParams {
-        min_location_gap: 0.0,
-        ..SelectParams::default()
-    };
+    let p = SelectParams::default();
     // Angle 146 degrees at the vertex of (8,6,0): rejected, in every pass.
     let input = triangle_input([1.0; 3], [9.4, 8.1, 0.5], true);
     let s = input.shrec(&p);
@@ -285,15 +281,6 @@ fn large_angle_triangles_are_rejected() {
     let input = triangle_input([1.0; 3], [9.4, 8.1, 0.5], false);
     let s = input.shrec(&p);
     assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0], [8, 8, 0]]);
-    // With the default gap of one cube the location 0.7 from that of (8,6,0)
-    // is refused all the same; a gap of 0.6 lets it through.
-    let s = input.shrec(&SelectParams::default());
-    assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0]]);
-    let s = input.shrec(&SelectParams {
-        min_location_gap: 0.6,
-        ..SelectParams::default()
-    });
-    assert_eq!(input.selected(&s), vec![[6, 6, 0], [8, 6, 0], [8, 8, 0]]);
 
     // Angles are measured in world coordinates: squeezing x by 4 turns the
     // 95 degree angle into 142 degrees.
@@ -304,7 +291,7 @@ fn large_angle_triangles_are_rejected() {
     // The limit is a parameter.
     let lenient = SelectParams {
         max_triangle_angle_deg: 150.0,
-        ..p.clone()
+        ..SelectParams::default()
     };
     let input = triangle_input([1.0; 3], [9.4, 8.1, 0.5], true);
     let s = input.shrec(&lenient);

@@ -16,19 +16,6 @@ pub const DISTANCE_PASSES: [f64; 5] = [0.51, 0.6, 0.7, 0.8, f64::INFINITY];
 /// the cube's centre (in cube units) is never selected (algorithm notes).
 pub const NEVER_BEYOND: f64 = 1.5;
 
-/// A 1D feature cube is not selected when its location lies closer than
-/// this (L-infinity, unit grid) to a selected cube's location. A location
-/// may lie up to a cube outside its cube, so two cubes two apart, neither
-/// covering the other, can put their feature vertices a fraction of a cube
-/// apart, and the edge between them collapses the triangles around it into
-/// slivers and folds (TwoCubes seed 33: 0.4 cubes, 88 degrees of angle
-/// distance). The section 7 rule "its location does not lie in a covered
-/// cube" catches this only when the location lies in the other's 3x3x3
-/// region. Measured on 14 volumes per family, exact gradients: no volume
-/// changes but anisotropic Flange seed 8 (2 -> 0 degree errors, 52.9 -> 8.1
-/// degrees).
-pub const MIN_LOCATION_GAP: f64 = 1.0;
-
 /// 1D feature cubes "near" a selected 0D feature cube are those in the
 /// `CORNER_REGION`^3 subgrid centred on it (section 7: 7x7x7).
 pub const CORNER_REGION: usize = 7;
@@ -67,10 +54,6 @@ pub struct SelectParams {
     /// feature cubes without the configuration restrictions. Default true;
     /// turning it off shows what the restricted passes alone select.
     pub final_unrestricted_pass: bool,
-    /// Do not select a 1D feature cube whose location lies closer than this
-    /// (L-infinity, unit grid) to a selected cube's location; 0 turns the
-    /// rule off. Default [`MIN_LOCATION_GAP`].
-    pub min_location_gap: f64,
 }
 
 impl Default for SelectParams {
@@ -82,7 +65,6 @@ impl Default for SelectParams {
             corner_region: CORNER_REGION,
             corner_rule_region: CORNER_RULE_REGION,
             final_unrestricted_pass: true,
-            min_location_gap: MIN_LOCATION_GAP,
         }
     }
 }

@@ -275,37 +275,8 @@ impl SweepCtx<'_> {
         if sweep != Sweep::Unrestricted && forms_avoided_configuration(e, at) {
             return false;
         }
-        if too_close_to_a_selected_location(e, at, loc, self.params) {
-            return false;
-        }
         !creates_large_angle_triangle(e, at, loc, self.cos_max)
     }
-}
-
-/// [`SelectParams::min_location_gap`]: some selected cube's location lies
-/// closer than the gap to `loc`. Locations lie within `never_beyond` of
-/// their cube centres, so only selected cubes within the rounded-up sum of
-/// both offsets and the gap can be that close (at most [`MAX_REACH`], which
-/// keeps the mod-6 classes independent).
-fn too_close_to_a_selected_location(
-    e: &Engine<'_>,
-    at: Coords,
-    loc: [f64; 3],
-    params: &SelectParams,
-) -> bool {
-    let gap = params.min_location_gap;
-    if gap.is_nan() || gap <= 0.0 {
-        return false;
-    }
-    let reach = (gap + 2.0 * params.never_beyond.min(MAX_REACH as f64)).ceil();
-    let reach = (reach as i64).clamp(0, MAX_REACH);
-    let mut close = false;
-    e.for_selected_near(at, reach, |p| {
-        let q = e.isov[p.index as usize].location;
-        let d = (0..3).map(|t| (q[t] - loc[t]).abs()).fold(0.0, f64::max);
-        close |= d < gap;
-    });
-    close
 }
 
 // The reach of every rule stays within MAX_REACH < 6 (the mod-6 spacing).
