@@ -109,6 +109,27 @@ fn main() {
             g.instance.value_and_gradient(grid.grid_to_world(p)).0 - g.instance.isovalue()
         )
     };
+    // Why an unmerged vertex stays unmerged: the first failing merge test
+    // for each selected cube near it.
+    let merge_input = shrec::merge::MergeInput {
+        grid: &grid,
+        scan: &scan,
+        dual: &tr.dual,
+        isov: &tr.isov,
+        selection: &tr.selection,
+        vertex_positions: &tr.unmerged,
+    };
+    let explain = |v: u32| {
+        for (c, why) in
+            shrec::merge::explain_rejections(&merge_input, &params.merge, &tr.merge, v as usize)
+        {
+            println!(
+                "     merge v{v} into {:?}: {}",
+                grid.cube_coords(scan.active[c]),
+                why.unwrap_or_else(|| "passes now".into())
+            );
+        }
+    };
     if let Some(at) = args.iter().find_map(|a| a.strip_prefix("at=")) {
         let c: Vec<i64> = at
             .split(',')
@@ -128,26 +149,7 @@ fn main() {
                 for v in first..end {
                     println!("  near: {}", describe(v));
                     if args.iter().any(|x| x == "why") {
-                        let input = shrec::merge::MergeInput {
-                            grid: &grid,
-                            scan: &scan,
-                            dual: &tr.dual,
-                            isov: &tr.isov,
-                            selection: &tr.selection,
-                            vertex_positions: &tr.unmerged,
-                        };
-                        for (c, why) in shrec::merge::explain_rejections(
-                            &input,
-                            &params.merge,
-                            &tr.merge,
-                            v as usize,
-                        ) {
-                            println!(
-                                "     merge v{v} into {:?}: {}",
-                                grid.cube_coords(scan.active[c]),
-                                why.unwrap_or_else(|| "passes now".into())
-                            );
-                        }
+                        explain(v);
                     }
                 }
             }
@@ -190,23 +192,7 @@ fn main() {
         }
         for v in tri {
             if tr.merge.vertex_target[v as usize].is_none() {
-                let input = shrec::merge::MergeInput {
-                    grid: &grid,
-                    scan: &scan,
-                    dual: &tr.dual,
-                    isov: &tr.isov,
-                    selection: &tr.selection,
-                    vertex_positions: &tr.unmerged,
-                };
-                for (c, why) in
-                    shrec::merge::explain_rejections(&input, &params.merge, &tr.merge, v as usize)
-                {
-                    println!(
-                        "     merge v{v} into {:?}: {}",
-                        grid.cube_coords(scan.active[c]),
-                        why.unwrap_or_else(|| "passes now".into())
-                    );
-                }
+                explain(v);
             }
         }
         for q in &polys {

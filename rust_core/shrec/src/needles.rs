@@ -23,7 +23,7 @@
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal, V3 as V};
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
 
 /// When to collapse a needle's short edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -84,10 +84,11 @@ pub fn collapse_needles(
     let max_angle = params.max_angle_deg.to_radians();
     let cos_turn = params.max_normal_change_deg.to_radians().cos();
     let mut alive = vec![true; triangles.len()];
-    let mut around: HashMap<u32, Vec<usize>> = HashMap::new();
+    // Triangles around each vertex (dead ones are skipped on use).
+    let mut around: Vec<Vec<usize>> = vec![Vec::new(); positions.len()];
     for (t, tri) in triangles.iter().enumerate() {
         for &v in tri {
-            around.entry(v).or_default().push(t);
+            around[v as usize].push(t);
         }
     }
     let mut collapsed = 0;
@@ -150,13 +151,14 @@ fn try_collapse(
     positions: &mut [V],
     kinds: &[FeatureKind],
     alive: &mut [bool],
-    around: &mut HashMap<u32, Vec<usize>>,
+    around: &mut [Vec<usize>],
 ) -> bool {
     let live = |x: u32, alive: &[bool]| -> Vec<usize> {
-        around
-            .get(&x)
-            .map(|ts| ts.iter().copied().filter(|&t| alive[t]).collect())
-            .unwrap_or_default()
+        around[x as usize]
+            .iter()
+            .copied()
+            .filter(|&t| alive[t])
+            .collect()
     };
     let (tu, tv) = (live(u, alive), live(v, alive));
     let shared: Vec<usize> = tu.iter().copied().filter(|t| tv.contains(t)).collect();
@@ -241,7 +243,7 @@ fn try_collapse(
                     *x = u;
                 }
             }
-            around.entry(u).or_default().push(t);
+            around[u as usize].push(t);
         }
     }
     positions[u as usize] = target;
@@ -251,6 +253,7 @@ fn try_collapse(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashMap;
 
     /// A fan of six triangles around the centre 0 of a hexagon (1..=6), with
     /// vertex 7 a hair from the centre splitting the triangle (0, 1, 2).

@@ -107,14 +107,16 @@ fn nearest_foot_planes(
             std::array::from_fn(|t| q.position[t] - q.offset * q.gradient[t] / gg - p[t]);
         dot(d, d).sqrt()
     };
-    let nearest = planes.iter().map(distance).fold(f64::INFINITY, f64::min);
+    let distances: Vec<f64> = planes.iter().map(distance).collect();
+    let nearest = distances.iter().copied().fold(f64::INFINITY, f64::min);
     if !nearest.is_finite() {
         return None;
     }
     let kept: Vec<GradientPlane> = planes
         .iter()
-        .filter(|q| distance(q) <= nearest + reach)
-        .copied()
+        .zip(&distances)
+        .filter(|(_, &d)| d <= nearest + reach)
+        .map(|(q, _)| *q)
         .collect();
     (kept.len() < planes.len()).then_some(kept)
 }
