@@ -31,7 +31,9 @@ pub fn cube_containing(grid: &Grid, p: [f64; 3]) -> Option<[usize; 3]> {
 /// (algorithm notes, "Final vertex positions"): a cube with several vertices
 /// puts each at the centroid of its own edge crossings; a cube with one
 /// vertex uses its computed location when it is selected, smooth, or located
-/// in a covered cube, and the centroid of its crossings otherwise.
+/// in a covered cube, and otherwise [`IsoVertex::surface_point`] (the notes
+/// take the centroid of its crossings, which near a sharp edge lies inside the
+/// solid; see [`crate::isovert::recompute`]).
 pub fn unmerged_positions(
     grid: &Grid,
     dual: &DualVertices,
@@ -70,7 +72,7 @@ pub fn unmerged_positions(
             if keep {
                 iv.location
             } else {
-                iv.centroid
+                iv.surface_point
             }
         })
         .collect()

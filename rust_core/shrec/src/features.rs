@@ -31,6 +31,11 @@ pub struct IsoVertex {
     pub sharp_line: Option<Line>,
     /// `c.centroid`: centroid of the crossings on the cube's active edges.
     pub centroid: [f64; 3],
+    /// Where the cube's vertex goes when its computed location is not used
+    /// (a 1D or 0D location outside every covered cube, section 10): the
+    /// centroid moved onto the tangent planes that touch the surface nearest
+    /// to it, or the centroid itself where those planes are not one plane.
+    pub surface_point: [f64; 3],
 }
 
 /// The state of an active cube after selection (section 7).

@@ -410,6 +410,7 @@ fn isoverts(grid: &Grid, scan: &CubeScan, spec: &[Spec]) -> Vec<IsoVertex> {
                 dir,
             }),
             centroid: c.map(|x| x as f64 + 0.5),
+            surface_point: c.map(|x| x as f64 + 0.5),
         });
     }
     out.into_iter().map(|v| v.unwrap()).collect()

@@ -96,6 +96,7 @@ fn pipeline(case: &BoxCase) -> Pipeline {
             kind,
             sharp_line: None,
             centroid: centroids[dual.first_vertex[a] as usize],
+            surface_point: centroids[dual.first_vertex[a] as usize],
         });
     }
     let positions = (0..dual.num_vertices())

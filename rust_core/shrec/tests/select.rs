@@ -76,6 +76,7 @@ impl Input {
                 kind: s.kind,
                 sharp_line: None,
                 centroid: s.centroid,
+                surface_point: s.centroid,
             })
             .collect();
         Self { grid, scan, isov }

@@ -70,6 +70,7 @@ pub fn corners_to_containing_cubes(
             kind: FeatureKind::Corner,
             sharp_line: None,
             centroid: isov[t].centroid,
+            surface_point: isov[t].surface_point,
         };
     }
     out
@@ -111,6 +112,7 @@ mod tests {
             kind,
             sharp_line: None,
             centroid: location,
+            surface_point: location,
         }
     }
 

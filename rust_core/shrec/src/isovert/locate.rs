@@ -121,6 +121,39 @@ fn nearest_foot_planes(
     (kept.len() < planes.len()).then_some(kept)
 }
 
+/// [`IsoVertex::surface_point`] of a 1D or 0D feature cube: `centroid`
+/// projected (phi of equation 2) onto the plane fitted to the gradient planes
+/// whose foot points lie within [`IsovertParams::smooth_foot_reach`] of the
+/// one nearest the centroid, when they make one large singular value and the
+/// point stays in the cube (`world` planes, unit-grid `low` and `centroid`).
+///
+/// A cube whose sharp line passes outside it still sees both faces' planes,
+/// and its crossings lie on edges whose far corners take their values from
+/// the other face, where linear interpolation misplaces them: the centroid
+/// sits a tenth of a cube inside the solid on 1,1,2.5 grids, which the small
+/// triangles beside a sharp edge turn into normal errors of 10 to 20 degrees.
+fn surface_point_near(
+    world: &[GradientPlane],
+    low: [f64; 3],
+    centroid: [f64; 3],
+    params: &IsovertParams,
+    spacing: [f64; 3],
+) -> Option<[f64; 3]> {
+    let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
+    let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
+    let reach = params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min);
+    let near = nearest_foot_planes(world, to_w(centroid), reach)?;
+    let fit = PlaneSvd::new(
+        &near,
+        to_w(centre_of(low)),
+        params.normalize_gradients,
+        params.singular_value_threshold,
+    )
+    .filter(|f| f.num_large() == 1)?;
+    let q = to_g(fit.phi(to_w(centroid)));
+    (q.iter().all(|x| x.is_finite()) && contains(low, q)).then_some(q)
+}
+
 /// [`locate_from_planes`] with the fit done in world proportions.
 ///
 /// The planes, centroid and cube come in unit-grid coordinates, where an
@@ -155,6 +188,7 @@ pub fn locate_in_world_metric(
         kind: FeatureKind::Smooth,
         sharp_line: None,
         centroid,
+        surface_point: centroid,
     };
     let Some(svd) = PlaneSvd::new(
         &world,
@@ -229,11 +263,16 @@ pub fn locate_in_world_metric(
     if !location.iter().all(|x| x.is_finite()) {
         return smooth_at_centroid;
     }
+    let surface_point = match kind {
+        FeatureKind::Smooth => location,
+        _ => surface_point_near(&world, low, centroid, params, spacing).unwrap_or(centroid),
+    };
     IsoVertex {
         location,
         kind,
         sharp_line,
         centroid,
+        surface_point,
     }
 }
 
@@ -382,6 +421,61 @@ mod tests {
         let w = locate_from_planes(&planes, [0.0; 3], centroid, &plain);
         assert_eq!(w.kind, FeatureKind::Smooth);
         assert!((w.location[2] - 0.4).abs() > 1e-3, "{:?}", w.location);
+    }
+
+    /// Exact distance-field planes of the solid z <= top, x <= side at the
+    /// grid vertices -1..=2 around the cube [0,1]^3: a convex edge along y.
+    fn wedge_planes(top: f64, side: f64) -> Vec<GradientPlane> {
+        let mut planes = Vec::new();
+        for k in -1..=2 {
+            for j in -1..=2 {
+                for i in -1..=2 {
+                    let v = [i as f64, j as f64, k as f64];
+                    let (up, out) = (v[2] - top, v[0] - side);
+                    let (gradient, offset) = if up >= out {
+                        ([0.0, 0.0, 1.0], up)
+                    } else {
+                        ([1.0, 0.0, 0.0], out)
+                    };
+                    planes.push(GradientPlane {
+                        vertex: 0,
+                        position: v,
+                        gradient,
+                        offset,
+                    });
+                }
+            }
+        }
+        planes
+    }
+
+    #[test]
+    fn a_cube_beside_a_sharp_edge_falls_back_onto_its_face() {
+        // The edge x = 1.9, z = 0.3 runs outside the cube, whose surface is
+        // the top face only; the crossings' centroid sits 0.1 inside.
+        let planes = wedge_planes(0.3, 1.9);
+        let centroid = [0.5, 0.5, 0.2];
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert!(!inside(v.location), "{:?}", v.location);
+        assert_close(v.surface_point, [0.5, 0.5, 0.3]);
+        assert_eq!(v.centroid, centroid);
+    }
+
+    #[test]
+    fn a_cube_on_a_sharp_edge_keeps_its_centroid_as_fallback() {
+        // The edge runs through the cube: planes of both faces touch the
+        // surface near the centroid, and no single face describes it.
+        let planes = wedge_planes(0.6, 0.6);
+        let centroid = [0.45, 0.5, 0.45];
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert_eq!(v.surface_point, centroid);
+        // A smooth cube's fallback is its location.
+        let flat = vec![plane([0.0, 0.0, 1.0], 0.4); 8];
+        let w = locate_from_planes(&flat, [0.0; 3], centroid, &P);
+        assert_eq!(w.kind, FeatureKind::Smooth);
+        assert_eq!(w.surface_point, w.location);
     }
 
     #[test]

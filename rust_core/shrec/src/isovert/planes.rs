@@ -132,6 +132,7 @@ pub fn plane_locations(grid: &Grid, scan: &CubeScan, isovertices: &[IsoVertex]) 
                         dir: line.dir,
                     }),
                     centroid: before[e].centroid,
+                    surface_point: before[e].surface_point,
                 };
                 assigned[e] = true;
             }

@@ -79,15 +79,18 @@ pub fn swap_locations(
         if contains(low_a, w.location) {
             out[a] = IsoVertex {
                 centroid: v.centroid,
+                surface_point: v.surface_point,
                 ..w
             };
             out[b] = IsoVertex {
                 centroid: w.centroid,
+                surface_point: w.surface_point,
                 ..v
             };
         } else {
             out[b] = IsoVertex {
                 centroid: w.centroid,
+                surface_point: w.surface_point,
                 ..v
             };
         }

@@ -77,6 +77,7 @@ impl Fixture {
                     kind: FeatureKind::Smooth,
                     sharp_line: None,
                     centroid: m,
+                    surface_point: m,
                 }
             })
             .collect();

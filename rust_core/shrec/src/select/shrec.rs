@@ -350,6 +350,7 @@ mod tests {
                     kind,
                     sharp_line: None,
                     centroid: c,
+                    surface_point: c,
                 }
             })
             .collect();

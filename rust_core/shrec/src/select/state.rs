@@ -229,6 +229,7 @@ mod tests {
             kind: FeatureKind::Smooth,
             sharp_line: None,
             centroid: p,
+            surface_point: p,
         }
     }
 
