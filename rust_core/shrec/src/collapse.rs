@@ -5,6 +5,7 @@
 use crate::dual::DualVertices;
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
 use crate::grid::Grid;
+use crate::isovert::distance_outside;
 use crate::mesh::FeatureKind;
 
 /// True when unit-grid point `p` lies in cube `c` (closed on every side).
@@ -30,8 +31,10 @@ pub fn cube_containing(grid: &Grid, p: [f64; 3]) -> Option<[usize; 3]> {
 /// Unit-grid position of every dual vertex as if nothing were merged
 /// (algorithm notes, "Final vertex positions"): a cube with several vertices
 /// puts each at the centroid of its own edge crossings; a cube with one
-/// vertex uses its computed location when it is selected, smooth, or located
-/// in a covered cube, and otherwise [`IsoVertex::surface_point`] (the notes
+/// vertex uses its computed location when it is selected, smooth, located in
+/// a covered cube, or located in an inactive cube at most `reach_outside`
+/// outside its own ([`crate::isovert::DEFAULT_UNMERGED_REACH_OUTSIDE`]), and
+/// otherwise [`IsoVertex::surface_point`] (the notes
 /// take the centroid of its crossings, which near a sharp edge lies inside the
 /// solid; see [`crate::isovert::recompute`]).
 pub fn unmerged_positions(
@@ -41,6 +44,7 @@ pub fn unmerged_positions(
     isov: &[IsoVertex],
     selection: &Selection,
     own_centroids: &[[f64; 3]],
+    reach_outside: f64,
 ) -> Vec<[f64; 3]> {
     let covered_at = |p: [f64; 3]| -> bool {
         let Some(c) = cube_containing(grid, p) else {
@@ -51,6 +55,16 @@ pub fn unmerged_positions(
             Ok(a) => matches!(selection.state[a], CubeState::Covered { .. }),
             Err(_) => false,
         }
+    };
+    let beside = |own: usize, p: [f64; 3]| -> bool {
+        let Some(c) = cube_containing(grid, p) else {
+            return false;
+        };
+        let id = grid.cube_index(c[0], c[1], c[2]);
+        let o = grid.cube_coords(own);
+        reach_outside >= 0.0
+            && scan_active.binary_search(&id).is_err()
+            && distance_outside(o.map(|x| x as f64), p) <= reach_outside
     };
     (0..dual.num_vertices())
         .map(|v| {
@@ -68,7 +82,8 @@ pub fn unmerged_positions(
             let iv = &isov[a];
             let keep = selection.state[a] == CubeState::Selected
                 || iv.kind == FeatureKind::Smooth
-                || covered_at(iv.location);
+                || covered_at(iv.location)
+                || beside(scan_active[a], iv.location);
             if keep {
                 iv.location
             } else {
@@ -155,7 +170,48 @@ pub fn remove_opposite_pairs(triangles: &mut Vec<[u32; 3]>) -> usize {
 
 #[cfg(test)]
 mod tests {
-    use super::remove_opposite_pairs;
+    use super::*;
+
+    #[test]
+    fn an_unused_edge_location_counts_only_just_beside_its_cube_in_an_empty_cube() {
+        // Cubes 5 x 3 x 3; three active, free, 1D cubes of one vertex each.
+        let grid = Grid::new([6, 4, 4], [1.0; 3], [0.0; 3]).unwrap();
+        let cubes = [[1, 1, 1], [3, 1, 1], [1, 1, 2]];
+        let active: Vec<usize> = cubes
+            .iter()
+            .map(|c| grid.cube_index(c[0], c[1], c[2]))
+            .collect();
+        let dual = DualVertices {
+            flipped: vec![false; 3],
+            first_vertex: vec![0, 1, 2],
+            vertex_cube: vec![0, 1, 2],
+        };
+        let vertex = |location: [f64; 3], surface_point: [f64; 3]| IsoVertex {
+            location,
+            kind: FeatureKind::Edge,
+            sharp_line: None,
+            centroid: [0.0; 3],
+            surface_point,
+        };
+        let isov = [
+            // 0.1 outside, in the inactive cube (2, 1, 1): kept.
+            vertex([2.1, 1.5, 1.5], [1.5, 1.5, 1.4]),
+            // 0.4 outside, in the inactive cube (4, 1, 1): too far.
+            vertex([4.4, 1.5, 1.5], [3.5, 1.5, 1.4]),
+            // 0.1 outside, but in the active cube (1, 1, 1).
+            vertex([1.5, 1.5, 1.9], [1.5, 1.5, 2.4]),
+        ];
+        let selection = Selection {
+            state: vec![CubeState::Free; 3],
+            order: Vec::new(),
+        };
+        let centroids = [[9.0; 3]; 3];
+        let p = unmerged_positions(&grid, &dual, &active, &isov, &selection, &centroids, 0.25);
+        assert_eq!(p, vec![[2.1, 1.5, 1.5], [3.5, 1.5, 1.4], [1.5, 1.5, 2.4]]);
+        // Negative: feature locations only in covered cubes.
+        let p = unmerged_positions(&grid, &dual, &active, &isov, &selection, &centroids, -1.0);
+        assert_eq!(p, vec![[1.5, 1.5, 1.4], [3.5, 1.5, 1.4], [1.5, 1.5, 2.4]]);
+    }
 
     #[test]
     fn opposite_twins_go_and_everything_else_stays() {

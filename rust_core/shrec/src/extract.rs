@@ -416,7 +416,15 @@ fn sharp(
         .into_iter()
         .map(|p| grid.world_to_grid(p))
         .collect();
-    let unmerged = unmerged_positions(grid, &dv, &scan.active, &isov, &selection, &own_centroids);
+    let unmerged = unmerged_positions(
+        grid,
+        &dv,
+        &scan.active,
+        &isov,
+        &selection,
+        &own_centroids,
+        params.isovert.unmerged_reach_outside,
+    );
     let input = MergeInput {
         grid,
         scan,

@@ -398,6 +398,7 @@ mod tests {
         plane_locations: true,
         smooth_plane_agreement_deg: 20.0,
         smooth_foot_reach: super::super::DEFAULT_SMOOTH_FOOT_REACH,
+        unmerged_reach_outside: super::super::DEFAULT_UNMERGED_REACH_OUTSIDE,
     };
 
     #[test]

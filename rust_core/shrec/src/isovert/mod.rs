@@ -79,6 +79,18 @@ pub const DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG: f64 = 20.0;
 /// barely change; at 1.5 most of the gain is lost.
 pub const DEFAULT_SMOOTH_FOOT_REACH: f64 = 0.5;
 
+/// An unselected, unmerged 1D or 0D cube whose location lies in an inactive
+/// cube at most this far (L-infinity, unit grid) outside its own keeps that
+/// location as its vertex position (section 10, "assign w the location
+/// computed for c"). A location in an inactive cube enters no other vertex's
+/// territory; a sharp line that passes just beside a cube of a gap between
+/// two selected cubes then keeps a vertex on the edge instead of one at the
+/// crossings' centroid, which sits up to 0.7 outside a convex edge. Farther
+/// out the vertex drifts across the middle of the neighbouring cube and the
+/// quadrilaterals around it turn over (on the full suite at 0.5: three
+/// isotropic Flange volumes with 90-degree triangles; at 0.25 none).
+pub const DEFAULT_UNMERGED_REACH_OUTSIDE: f64 = 0.25;
+
 /// Half a cube: the L-infinity distance from a cube's centre to its boundary.
 pub const HALF_CUBE: f64 = 0.5;
 
@@ -118,6 +130,10 @@ pub struct IsovertParams {
     /// points lie within this many cubes of the nearest one
     /// ([`DEFAULT_SMOOTH_FOOT_REACH`]); negative keeps every plane.
     pub smooth_foot_reach: f64,
+    /// How far outside its cube, in an inactive cube, an unused 1D or 0D
+    /// location still serves as the vertex position
+    /// ([`DEFAULT_UNMERGED_REACH_OUTSIDE`]); negative: only in covered cubes.
+    pub unmerged_reach_outside: f64,
 }
 
 impl Default for IsovertParams {
@@ -132,6 +148,7 @@ impl Default for IsovertParams {
             plane_locations: true,
             smooth_plane_agreement_deg: DEFAULT_SMOOTH_PLANE_AGREEMENT_DEG,
             smooth_foot_reach: DEFAULT_SMOOTH_FOOT_REACH,
+            unmerged_reach_outside: DEFAULT_UNMERGED_REACH_OUTSIDE,
         }
     }
 }
