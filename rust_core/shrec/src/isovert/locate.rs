@@ -3,7 +3,10 @@
 
 use super::linf::linf_closest_point_on_line;
 use super::svd::PlaneSvd;
-use super::{centre_of, contains, cube_low, IsovertParams};
+use super::{
+    centre_of, contains, cube_low, distance_outside, IsovertParams, CONTAINMENT_TOLERANCE,
+    SURFACE_POINT_LINE_REACH,
+};
 use crate::cube::{corner_offset, edge_corners};
 use crate::error::Result;
 use crate::features::{IsoVertex, Line};
@@ -121,17 +124,25 @@ fn nearest_foot_planes(
     (kept.len() < planes.len()).then_some(kept)
 }
 
-/// [`IsoVertex::surface_point`] of a 1D or 0D feature cube: `centroid`
-/// projected (phi of equation 2) onto the plane fitted to the gradient planes
-/// whose foot points lie within [`IsovertParams::smooth_foot_reach`] of the
-/// one nearest the centroid, when they make one large singular value and the
-/// point stays in the cube (`world` planes, unit-grid `low` and `centroid`).
+/// [`IsoVertex::surface_point`] of a 1D or 0D feature cube (`world` planes,
+/// unit-grid `low` and `centroid`). The planes whose foot points lie within
+/// [`IsovertParams::smooth_foot_reach`] of the one nearest the centroid (all
+/// of them when none is farther) are fitted again:
+/// - one large singular value (one face): `centroid` projected onto the
+///   fitted plane (phi of equation 2), when that stays in the cube;
+/// - two (the cube holds both faces of an edge): `centroid` projected onto
+///   the line where they meet, when that lies at most
+///   [`SURFACE_POINT_LINE_REACH`] outside the cube.
 ///
 /// A cube whose sharp line passes outside it still sees both faces' planes,
 /// and its crossings lie on edges whose far corners take their values from
 /// the other face, where linear interpolation misplaces them: the centroid
 /// sits a tenth of a cube inside the solid on 1,1,2.5 grids, which the small
 /// triangles beside a sharp edge turn into normal errors of 10 to 20 degrees.
+/// Where both faces cross the cube and one isosurface vertex joins them (a
+/// thin wedge of solid under a long anisotropic cube), the centroid lies
+/// between the sheets, up to 0.9 inside; the edge they meet on is the
+/// surface point the two sheets share.
 fn surface_point_near(
     world: &[GradientPlane],
     low: [f64; 3],
@@ -142,16 +153,23 @@ fn surface_point_near(
     let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
     let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
     let reach = params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min);
-    let near = nearest_foot_planes(world, to_w(centroid), reach)?;
+    if reach.is_nan() || reach < 0.0 {
+        return None;
+    }
+    let near = nearest_foot_planes(world, to_w(centroid), reach);
     let fit = PlaneSvd::new(
-        &near,
+        near.as_deref().unwrap_or(world),
         to_w(centre_of(low)),
         params.normalize_gradients,
         params.singular_value_threshold,
-    )
-    .filter(|f| f.num_large() == 1)?;
+    )?;
     let q = to_g(fit.phi(to_w(centroid)));
-    (q.iter().all(|x| x.is_finite()) && contains(low, q)).then_some(q)
+    let allowed = match fit.num_large() {
+        1 => CONTAINMENT_TOLERANCE,
+        2 => SURFACE_POINT_LINE_REACH,
+        _ => return None,
+    };
+    (q.iter().all(|x| x.is_finite()) && distance_outside(low, q) <= allowed).then_some(q)
 }
 
 /// [`locate_from_planes`] with the fit done in world proportions.
@@ -464,19 +482,53 @@ mod tests {
     }
 
     #[test]
-    fn a_cube_on_a_sharp_edge_keeps_its_centroid_as_fallback() {
-        // The edge runs through the cube: planes of both faces touch the
-        // surface near the centroid, and no single face describes it.
+    fn a_cube_on_a_sharp_edge_falls_back_onto_the_edge() {
+        // The edge x = z = 0.6 runs through the cube: planes of both faces
+        // touch the surface near the centroid; the fallback is the point of
+        // the edge nearest the centroid.
         let planes = wedge_planes(0.6, 0.6);
         let centroid = [0.45, 0.5, 0.45];
         let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
         assert_eq!(v.kind, FeatureKind::Edge);
-        assert_eq!(v.surface_point, centroid);
+        assert_close(v.surface_point, [0.6, 0.5, 0.6]);
         // A smooth cube's fallback is its location.
         let flat = vec![plane([0.0, 0.0, 1.0], 0.4); 8];
         let w = locate_from_planes(&flat, [0.0; 3], centroid, &P);
         assert_eq!(w.kind, FeatureKind::Smooth);
         assert_eq!(w.surface_point, w.location);
+    }
+
+    #[test]
+    fn a_thin_wedge_whose_edge_is_far_keeps_the_centroid_as_fallback() {
+        // Solid between z = 0.5 -+ 0.35 (y + 0.9): both faces cross the
+        // cube, their edge y = -0.9 lies 0.9 cubes away.
+        let k = 0.35;
+        let c = 1.0 / (1.0f64 + k * k).sqrt();
+        let mut planes = Vec::new();
+        for kz in -1..=2 {
+            for j in -1..=2 {
+                for i in -1..=2 {
+                    let v = [i as f64, j as f64, kz as f64];
+                    let below = c * (0.5 - k * (v[1] + 0.9) - v[2]);
+                    let above = c * (v[2] - 0.5 - k * (v[1] + 0.9));
+                    let (gradient, offset) = if below >= above {
+                        ([0.0, -k * c, -c], below)
+                    } else {
+                        ([0.0, -k * c, c], above)
+                    };
+                    planes.push(GradientPlane {
+                        vertex: 0,
+                        position: v,
+                        gradient,
+                        offset,
+                    });
+                }
+            }
+        }
+        let centroid = [0.5, 0.5, 0.5];
+        let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
+        assert_eq!(v.kind, FeatureKind::Edge);
+        assert_eq!(v.surface_point, centroid);
     }
 
     #[test]

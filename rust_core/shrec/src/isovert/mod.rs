@@ -91,6 +91,16 @@ pub const DEFAULT_SMOOTH_FOOT_REACH: f64 = 0.5;
 /// isotropic Flange volumes with 90-degree triangles; at 0.25 none).
 pub const DEFAULT_UNMERGED_REACH_OUTSIDE: f64 = 0.25;
 
+/// How far (L-infinity, unit grid) outside its cube the fallback position
+/// of a cube holding both faces of a sharp edge may lie on that edge (see
+/// `locate::surface_point_near`): half a cube keeps it nearer its own cube's
+/// centre than any neighbour's. Full suite, exact gradients, side by side:
+/// anisotropic Flange from 26 to 31 volumes without degree errors, isotropic
+/// Flange's largest angle distance from 5.6 to 2.8 degrees; at 1.5 cubes
+/// (the reach of a location itself) the anisotropic Flange volumes tried got
+/// worse.
+pub const SURFACE_POINT_LINE_REACH: f64 = HALF_CUBE;
+
 /// Half a cube: the L-infinity distance from a cube's centre to its boundary.
 pub const HALF_CUBE: f64 = 0.5;
 
