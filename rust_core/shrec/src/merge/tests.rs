@@ -526,6 +526,7 @@ fn triple_merging_resolves_what_pairs_cannot() {
     let whole_cubes = |triple_merging| MergeParams {
         triple_merging,
         per_vertex: false,
+        settle: false,
         ..MergeParams::default()
     };
     let cube_vertices = |m: &Merger, cubes: &[u32]| -> Vec<u32> {
@@ -820,4 +821,41 @@ fn invariants_hold_on_noise() {
             assert_eq!(map, merge_with(&fx.input(), &params, false), "skipping");
         }
     }
+}
+
+/// The bottom face of the box: `u` = (5,4,2) covered by c = (4,4,2) and
+/// unmerged; its neighbours (6,3,2) and (6,4,2) merged into two selected
+/// cubes located at `l2` and `l3`.
+fn behind_a_quad(l2: [f64; 3], l3: [f64; 3]) -> (Fixture, u32, u32) {
+    let mut fx = Fixture::boxed();
+    let c = fx.select_1d([4, 4, 2]);
+    fx.select([7, 3, 2], FeatureKind::Edge, l2);
+    fx.select([7, 5, 2], FeatureKind::Edge, l3);
+    let u = fx.vertex([5, 4, 2]) as u32;
+    assert_eq!(
+        fx.selection.state[fx.at([5, 4, 2]) as usize],
+        CubeState::Covered { by: c }
+    );
+    (fx, u, c)
+}
+
+#[test]
+fn a_covered_vertex_left_behind_a_turned_over_triangle_merges_at_last() {
+    // (6,3,2) and (6,4,2) move to each other's side: the triangle
+    // (u, w(6,3,2), w(6,4,2)) turns over.
+    let (fx, u, c) = behind_a_quad([6.5, 5.5, 2.5], [6.5, 3.5, 2.5]);
+    let (c2, c3) = (fx.at([7, 3, 2]), fx.at([7, 5, 2]));
+    let mut m = fx.merger();
+    m.assign(fx.vertex([6, 3, 2]) as u32, c2);
+    m.assign(fx.vertex([6, 4, 2]) as u32, c3);
+    assert_eq!(m.target(u), None);
+    assert!(m.settle_pass(2));
+    assert_eq!(m.target(u), Some(c));
+    // Nothing turned over: it stays.
+    let (fx, u, _) = behind_a_quad([6.5, 3.5, 2.5], [6.5, 4.5, 2.5]);
+    let mut m = fx.merger();
+    m.assign(fx.vertex([6, 3, 2]) as u32, fx.at([7, 3, 2]));
+    m.assign(fx.vertex([6, 4, 2]) as u32, fx.at([7, 5, 2]));
+    m.settle_pass(2);
+    assert_eq!(m.target(u), None);
 }
