@@ -442,23 +442,18 @@ mod tests {
         assert!((w.location[2] - 0.4).abs() > 1e-3, "{:?}", w.location);
     }
 
-    /// Exact distance-field planes of the solid z <= top, x <= side at the
-    /// grid vertices -1..=2 around the cube [0,1]^3: a convex edge along y.
-    fn wedge_planes(top: f64, side: f64) -> Vec<GradientPlane> {
+    /// The gradient plane `field(v) = (gradient, offset)` at every grid
+    /// vertex -1..=2 around the cube [0,1]^3.
+    fn grid_planes(field: impl Fn([f64; 3]) -> ([f64; 3], f64)) -> Vec<GradientPlane> {
         let mut planes = Vec::new();
         for k in -1..=2 {
             for j in -1..=2 {
                 for i in -1..=2 {
-                    let v = [i as f64, j as f64, k as f64];
-                    let (up, out) = (v[2] - top, v[0] - side);
-                    let (gradient, offset) = if up >= out {
-                        ([0.0, 0.0, 1.0], up)
-                    } else {
-                        ([1.0, 0.0, 0.0], out)
-                    };
+                    let position = [i as f64, j as f64, k as f64];
+                    let (gradient, offset) = field(position);
                     planes.push(GradientPlane {
                         vertex: 0,
-                        position: v,
+                        position,
                         gradient,
                         offset,
                     });
@@ -466,6 +461,19 @@ mod tests {
             }
         }
         planes
+    }
+
+    /// Exact distance-field planes of the solid z <= top, x <= side: a
+    /// convex edge along y.
+    fn wedge_planes(top: f64, side: f64) -> Vec<GradientPlane> {
+        grid_planes(|v| {
+            let (up, out) = (v[2] - top, v[0] - side);
+            if up >= out {
+                ([0.0, 0.0, 1.0], up)
+            } else {
+                ([1.0, 0.0, 0.0], out)
+            }
+        })
     }
 
     #[test]
@@ -504,27 +512,15 @@ mod tests {
         // cube, their edge y = -0.9 lies 0.9 cubes away.
         let k = 0.35;
         let c = 1.0 / (1.0f64 + k * k).sqrt();
-        let mut planes = Vec::new();
-        for kz in -1..=2 {
-            for j in -1..=2 {
-                for i in -1..=2 {
-                    let v = [i as f64, j as f64, kz as f64];
-                    let below = c * (0.5 - k * (v[1] + 0.9) - v[2]);
-                    let above = c * (v[2] - 0.5 - k * (v[1] + 0.9));
-                    let (gradient, offset) = if below >= above {
-                        ([0.0, -k * c, -c], below)
-                    } else {
-                        ([0.0, -k * c, c], above)
-                    };
-                    planes.push(GradientPlane {
-                        vertex: 0,
-                        position: v,
-                        gradient,
-                        offset,
-                    });
-                }
+        let planes = grid_planes(|v| {
+            let below = c * (0.5 - k * (v[1] + 0.9) - v[2]);
+            let above = c * (v[2] - 0.5 - k * (v[1] + 0.9));
+            if below >= above {
+                ([0.0, -k * c, -c], below)
+            } else {
+                ([0.0, -k * c, c], above)
             }
-        }
+        });
         let centroid = [0.5, 0.5, 0.5];
         let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
         assert_eq!(v.kind, FeatureKind::Edge);
