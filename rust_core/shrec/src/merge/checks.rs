@@ -5,12 +5,16 @@
 
 use super::state::{Coords, Merger, Vert};
 use crate::cube::{edge_corners, facet_corners, facet_is_ambiguous};
+use crate::features::CubeState;
 
 /// Why a vertex may not merge with a selected cube: the first failing test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Reject {
     /// Test 1: no quadrilateral joins the vertex to a vertex mapped to `c`.
     NotConnected,
+    /// The vertex's cube is covered by a selected 0D cube other than `c`
+    /// ([`super::MergeParams::corner_claims`]).
+    ClaimedByCorner,
     /// Test 2: merging would put an edge between two selected vertices in
     /// four polygons.
     Manifold,
@@ -27,12 +31,24 @@ pub(super) enum Reject {
 impl Merger<'_> {
     /// All six tests for merging vertex `v` with selected cube `c`, cheapest first.
     pub fn check(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.test_corner_claim(v, c)?;
         self.test_connection(v, c)?;
         self.test_ambiguous_facets(v, c)?;
         self.test_manifold(v, c)?;
         self.test_between(v, c)?;
         self.test_small_angle(v, c)?;
         self.test_fold(v, c)
+    }
+
+    /// With [`super::MergeParams::corner_claims`]: a vertex whose cube a
+    /// selected 0D cube covered merges with that cube or not at all.
+    pub fn test_corner_claim(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        if let CubeState::Covered { by } = self.input.selection.state[self.cube_of(v) as usize] {
+            if self.corner_claims && by != c && self.is_zero_d(by) {
+                return Err(Reject::ClaimedByCorner);
+            }
+        }
+        Ok(())
     }
 
     /// Test 1: some quadrilateral around `v` has a corner mapped to `c`.

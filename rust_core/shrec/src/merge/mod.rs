@@ -65,6 +65,16 @@
 //!   covered it first. A cube merged by extended merging does not make its
 //!   own neighbours covered: the 8.1 and 8.4 candidates are always the cubes
 //!   of some `R3(c)`.
+//! - **Corner claims** ([`MergeParams::corner_claims`]). A vertex of a cube
+//!   covered by a selected 0D cube merges with that cube or stays; it is not
+//!   given to another selected cube. Test 1 often fails for the corner when
+//!   its turn comes (the vertex reaches it only through a neighbour not yet
+//!   merged), and a neighbouring 1D cube then took it in the same round: a
+//!   quadrilateral at the corner whose vertices went to three different
+//!   1D cubes became a triangle across the corner, 40 to 90 degrees off.
+//!   Full suite, exact gradients, side by side: TwoCubes from 32 to 33
+//!   (isotropic) and from 21 to 24 (anisotropic) volumes without degree
+//!   errors, nothing else changed.
 //! - **Test 1, connection, per vertex.** For a cube with one vertex the
 //!   paper's definition (`c~` shares an active facet or edge with `c` or with
 //!   a cube merged with `c`) says: some quadrilateral around the vertex has a
@@ -212,6 +222,9 @@ pub struct MergeParams {
     /// A last pass that merges covered vertices left behind a turned-over
     /// triangle (see `settle.rs`); on by default.
     pub settle: bool,
+    /// A vertex whose cube a selected 0D cube covered merges only with that
+    /// cube (see the module docs, "Corner claims"); on by default.
+    pub corner_claims: bool,
 }
 
 impl Default for MergeParams {
@@ -225,6 +238,7 @@ impl Default for MergeParams {
             near_line_reach: NEAR_LINE_REACH,
             per_vertex: true,
             settle: true,
+            corner_claims: true,
         }
     }
 }

@@ -268,6 +268,8 @@ pub(super) struct Merger<'a> {
     /// Test 5 threshold, radians.
     pub max_normal_change: f64,
     pub extended: bool,
+    /// [`super::MergeParams::corner_claims`].
+    pub corner_claims: bool,
     /// False while whole cubes merge (every free vertex of a cube together);
     /// true once single vertices may merge on their own.
     pub per_vertex: bool,
@@ -339,6 +341,7 @@ impl<'a> Merger<'a> {
             min_angle: params.min_triangle_angle_deg.to_radians(),
             max_normal_change: params.max_normal_change_deg.to_radians(),
             extended: params.extended,
+            corner_claims: params.corner_claims,
             per_vertex: false,
             target: vec![None; input.dual.num_vertices()],
             links: FxSet::default(),

@@ -859,3 +859,32 @@ fn a_covered_vertex_left_behind_a_turned_over_triangle_merges_at_last() {
     m.settle_pass(2);
     assert_eq!(m.target(u), None);
 }
+
+#[test]
+fn a_vertex_covered_by_a_corner_merges_only_with_that_corner() {
+    // The box corner cube (2,2,2) selected as 0D, then (2,2,4) on the edge
+    // along z as 1D: (2,2,3) lies in both regions, the corner covered it.
+    let mut fx = Fixture::boxed();
+    let corner = fx.select([2, 2, 2], FeatureKind::Corner, [2.5, 2.5, 2.5]);
+    let edge = fx.select_1d([2, 2, 4]);
+    let v = fx.vertex([2, 2, 3]) as u32;
+    assert_eq!(
+        fx.selection.state[fx.at([2, 2, 3]) as usize],
+        CubeState::Covered { by: corner }
+    );
+    let m = fx.merger();
+    assert_eq!(m.test_corner_claim(v, edge), Err(Reject::ClaimedByCorner));
+    assert_eq!(m.check(v, edge), Err(Reject::ClaimedByCorner));
+    assert_eq!(m.test_corner_claim(v, corner), Ok(()));
+    // Without the rule the edge cube could take it.
+    let free = MergeParams {
+        corner_claims: false,
+        ..MergeParams::default()
+    };
+    let m = Merger::new(fx.input(), &free);
+    assert_eq!(m.test_corner_claim(v, edge), Ok(()));
+    assert_eq!(m.test_connection(v, edge), Ok(()));
+    // And the merge gives it to the corner.
+    let map = fx.merge(&MergeParams::default());
+    assert_eq!(map.vertex_target[v as usize], Some(corner));
+}
