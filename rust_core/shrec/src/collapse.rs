@@ -46,25 +46,19 @@ pub fn unmerged_positions(
     own_centroids: &[[f64; 3]],
     reach_outside: f64,
 ) -> Vec<[f64; 3]> {
-    let covered_at = |p: [f64; 3]| -> bool {
+    // A feature location is used where it lies: in a covered cube, or in an
+    // inactive one just beside its own cube.
+    let usable_at = |own: usize, p: [f64; 3]| -> bool {
         let Some(c) = cube_containing(grid, p) else {
             return false;
         };
-        let id = grid.cube_index(c[0], c[1], c[2]);
-        match scan_active.binary_search(&id) {
+        match scan_active.binary_search(&grid.cube_index(c[0], c[1], c[2])) {
             Ok(a) => matches!(selection.state[a], CubeState::Covered { .. }),
-            Err(_) => false,
+            Err(_) => {
+                let o = grid.cube_coords(own).map(|x| x as f64);
+                reach_outside >= 0.0 && distance_outside(o, p) <= reach_outside
+            }
         }
-    };
-    let beside = |own: usize, p: [f64; 3]| -> bool {
-        let Some(c) = cube_containing(grid, p) else {
-            return false;
-        };
-        let id = grid.cube_index(c[0], c[1], c[2]);
-        let o = grid.cube_coords(own);
-        reach_outside >= 0.0
-            && scan_active.binary_search(&id).is_err()
-            && distance_outside(o.map(|x| x as f64), p) <= reach_outside
     };
     (0..dual.num_vertices())
         .map(|v| {
@@ -82,8 +76,7 @@ pub fn unmerged_positions(
             let iv = &isov[a];
             let keep = selection.state[a] == CubeState::Selected
                 || iv.kind == FeatureKind::Smooth
-                || covered_at(iv.location)
-                || beside(scan_active[a], iv.location);
+                || usable_at(scan_active[a], iv.location);
             if keep {
                 iv.location
             } else {

@@ -124,6 +124,12 @@ fn nearest_foot_planes(
     (kept.len() < planes.len()).then_some(kept)
 }
 
+/// [`IsovertParams::smooth_foot_reach`] in world units: cubes of the finest
+/// axis.
+fn foot_reach(params: &IsovertParams, spacing: [f64; 3]) -> f64 {
+    params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
 /// [`IsoVertex::surface_point`] of a 1D or 0D feature cube (`world` planes,
 /// unit-grid `low` and `centroid`). The planes whose foot points lie within
 /// [`IsovertParams::smooth_foot_reach`] of the one nearest the centroid (all
@@ -150,9 +156,9 @@ fn surface_point_near(
     params: &IsovertParams,
     spacing: [f64; 3],
 ) -> Option<[f64; 3]> {
-    let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
-    let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
-    let reach = params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min);
+    let to_w = |p: [f64; 3]| std::array::from_fn(|t| p[t] * spacing[t]);
+    let to_g = |p: [f64; 3]| std::array::from_fn(|t| p[t] / spacing[t]);
+    let reach = foot_reach(params, spacing);
     if reach.is_nan() || reach < 0.0 {
         return None;
     }
@@ -189,8 +195,8 @@ pub fn locate_in_world_metric(
     params: &IsovertParams,
     spacing: [f64; 3],
 ) -> IsoVertex {
-    let to_w = |p: [f64; 3]| [p[0] * spacing[0], p[1] * spacing[1], p[2] * spacing[2]];
-    let to_g = |p: [f64; 3]| [p[0] / spacing[0], p[1] / spacing[1], p[2] / spacing[2]];
+    let to_w = |p: [f64; 3]| std::array::from_fn(|t| p[t] * spacing[t]);
+    let to_g = |p: [f64; 3]| std::array::from_fn(|t| p[t] / spacing[t]);
     let world: Vec<GradientPlane> = planes
         .iter()
         .map(|p| GradientPlane {
@@ -232,8 +238,7 @@ pub fn locate_in_world_metric(
                 Some(fit) if fit.num_large() == 1 => to_g(fit.phi(to_w(centroid))),
                 _ => phi(centroid),
             };
-            let reach =
-                params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min);
+            let reach = foot_reach(params, spacing);
             if let Some(near) = nearest_foot_planes(&world, to_w(location), reach) {
                 let fit = PlaneSvd::new(
                     &near,
