@@ -96,7 +96,7 @@ fn main() {
         };
         let p = tr.unit_positions[tr.vertex_map[v as usize] as usize];
         format!(
-            "v{v} cube{c:?} {k} {st}{tgt} group {} pos ({:.2},{:.2},{:.2}) loc ({:.2},{:.2},{:.2}) off {:.2}",
+            "v{v} cube{c:?} {k} {st}{tgt} group {} pos ({:.2},{:.2},{:.2}) loc ({:.2},{:.2},{:.2}) off {:.2} n {}",
             group_size.get(&v).copied().unwrap_or(0),
             p[0],
             p[1],
@@ -106,7 +106,15 @@ fn main() {
             iv.location[2],
             // Field value minus the isovalue at the final position: about
             // the distance to the surface for these distance-like fields.
-            g.instance.value_and_gradient(grid.grid_to_world(p)).0 - g.instance.isovalue()
+            g.instance.value_and_gradient(grid.grid_to_world(p)).0 - g.instance.isovalue(),
+            {
+                let n = g.instance.value_and_gradient(grid.grid_to_world(p)).1;
+                let m = g.instance.value_and_gradient(grid.grid_to_world(iv.location)).1;
+                format!(
+                    "({:.2},{:.2},{:.2}) at loc ({:.2},{:.2},{:.2})",
+                    n[0], n[1], n[2], m[0], m[1], m[2]
+                )
+            }
         )
     };
     // Why an unmerged vertex stays unmerged: the first failing merge test

@@ -185,6 +185,7 @@ mod tests {
             sharp_line: None,
             centroid: [0.0; 3],
             surface_point,
+            normal: None,
         };
         let isov = [
             // 0.1 outside, in the inactive cube (2, 1, 1): kept.

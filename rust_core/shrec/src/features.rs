@@ -36,6 +36,13 @@ pub struct IsoVertex {
     /// centroid moved onto the tangent planes that touch the surface nearest
     /// to it, or the centroid itself where those planes are not one plane.
     pub surface_point: [f64; 3],
+    /// Unit normal, in world proportions (unit-grid coordinates times the
+    /// spacing), of the tangent plane through `surface_point`: a smooth
+    /// cube's fitted plane, or for a 1D or 0D cube the plane of the one face
+    /// its fallback lies on; `None` where no single plane holds. Merging
+    /// uses it to keep a face vertex off features that do not bound its
+    /// face ([`crate::merge::MergeParams::tangent_plane_reach`]).
+    pub normal: Option<[f64; 3]>,
 }
 
 /// The state of an active cube after selection (section 7).

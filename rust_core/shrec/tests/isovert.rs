@@ -411,6 +411,7 @@ fn isoverts(grid: &Grid, scan: &CubeScan, spec: &[Spec]) -> Vec<IsoVertex> {
             }),
             centroid: c.map(|x| x as f64 + 0.5),
             surface_point: c.map(|x| x as f64 + 0.5),
+            normal: None,
         });
     }
     out.into_iter().map(|v| v.unwrap()).collect()

@@ -97,6 +97,7 @@ fn pipeline(case: &BoxCase) -> Pipeline {
             sharp_line: None,
             centroid: centroids[dual.first_vertex[a] as usize],
             surface_point: centroids[dual.first_vertex[a] as usize],
+            normal: None,
         });
     }
     let positions = (0..dual.num_vertices())

@@ -77,6 +77,7 @@ impl Input {
                 sharp_line: None,
                 centroid: s.centroid,
                 surface_point: s.centroid,
+                normal: None,
             })
             .collect();
         Self { grid, scan, isov }

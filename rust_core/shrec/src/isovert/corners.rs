@@ -71,6 +71,7 @@ pub fn corners_to_containing_cubes(
             sharp_line: None,
             centroid: isov[t].centroid,
             surface_point: isov[t].surface_point,
+            normal: isov[t].normal,
         };
     }
     out
@@ -113,6 +114,7 @@ mod tests {
             sharp_line: None,
             centroid: location,
             surface_point: location,
+            normal: None,
         }
     }
 

@@ -155,7 +155,7 @@ fn surface_point_near(
     centroid: [f64; 3],
     params: &IsovertParams,
     spacing: [f64; 3],
-) -> Option<[f64; 3]> {
+) -> Option<([f64; 3], Option<[f64; 3]>)> {
     let to_w = |p: [f64; 3]| std::array::from_fn(|t| p[t] * spacing[t]);
     let to_g = |p: [f64; 3]| std::array::from_fn(|t| p[t] / spacing[t]);
     let reach = foot_reach(params, spacing);
@@ -170,12 +170,12 @@ fn surface_point_near(
         params.singular_value_threshold,
     )?;
     let q = to_g(fit.phi(to_w(centroid)));
-    let allowed = match fit.num_large() {
-        1 => CONTAINMENT_TOLERANCE,
-        2 => SURFACE_POINT_LINE_REACH,
+    let (allowed, normal) = match fit.num_large() {
+        1 => (CONTAINMENT_TOLERANCE, Some(fit.principal_direction())),
+        2 => (SURFACE_POINT_LINE_REACH, None),
         _ => return None,
     };
-    (q.iter().all(|x| x.is_finite()) && distance_outside(low, q) <= allowed).then_some(q)
+    (q.iter().all(|x| x.is_finite()) && distance_outside(low, q) <= allowed).then_some((q, normal))
 }
 
 /// [`locate_from_planes`] with the fit done in world proportions.
@@ -213,6 +213,7 @@ pub fn locate_in_world_metric(
         sharp_line: None,
         centroid,
         surface_point: centroid,
+        normal: None,
     };
     let Some(svd) = PlaneSvd::new(
         &world,
@@ -223,8 +224,10 @@ pub fn locate_in_world_metric(
         return smooth_at_centroid;
     };
     let phi = |q: [f64; 3]| to_g(svd.phi(to_w(q)));
+    let mut normal = None;
     let (location, kind, sharp_line) = match svd.num_large() {
         1 => {
+            normal = Some(svd.principal_direction());
             let refit =
                 agreeing_planes(&world, svd.principal_direction(), params).and_then(|agree| {
                     PlaneSvd::new(
@@ -235,7 +238,10 @@ pub fn locate_in_world_metric(
                     )
                 });
             let mut location = match refit {
-                Some(fit) if fit.num_large() == 1 => to_g(fit.phi(to_w(centroid))),
+                Some(fit) if fit.num_large() == 1 => {
+                    normal = Some(fit.principal_direction());
+                    to_g(fit.phi(to_w(centroid)))
+                }
                 _ => phi(centroid),
             };
             let reach = foot_reach(params, spacing);
@@ -248,6 +254,7 @@ pub fn locate_in_world_metric(
                 );
                 if let Some(fit) = fit.filter(|f| f.num_large() == 1) {
                     location = to_g(fit.phi(to_w(centroid)));
+                    normal = Some(fit.principal_direction());
                 }
             }
             (location, FeatureKind::Smooth, None)
@@ -286,9 +293,9 @@ pub fn locate_in_world_metric(
     if !location.iter().all(|x| x.is_finite()) {
         return smooth_at_centroid;
     }
-    let surface_point = match kind {
-        FeatureKind::Smooth => location,
-        _ => surface_point_near(&world, low, centroid, params, spacing).unwrap_or(centroid),
+    let (surface_point, normal) = match kind {
+        FeatureKind::Smooth => (location, normal),
+        _ => surface_point_near(&world, low, centroid, params, spacing).unwrap_or((centroid, None)),
     };
     IsoVertex {
         location,
@@ -296,6 +303,7 @@ pub fn locate_in_world_metric(
         sharp_line,
         centroid,
         surface_point,
+        normal,
     }
 }
 
@@ -492,6 +500,9 @@ mod tests {
         assert!(!inside(v.location), "{:?}", v.location);
         assert_close(v.surface_point, [0.5, 0.5, 0.3]);
         assert_eq!(v.centroid, centroid);
+        // The fallback lies on one face, so its plane is known.
+        let n = v.normal.expect("normal of the top face");
+        assert_close(n.map(f64::abs), [0.0, 0.0, 1.0]);
     }
 
     #[test]
@@ -504,11 +515,15 @@ mod tests {
         let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
         assert_eq!(v.kind, FeatureKind::Edge);
         assert_close(v.surface_point, [0.6, 0.5, 0.6]);
-        // A smooth cube's fallback is its location.
+        // On the edge no single tangent plane holds.
+        assert_eq!(v.normal, None);
+        // A smooth cube's fallback is its location, on its fitted plane.
         let flat = vec![plane([0.0, 0.0, 1.0], 0.4); 8];
         let w = locate_from_planes(&flat, [0.0; 3], centroid, &P);
         assert_eq!(w.kind, FeatureKind::Smooth);
         assert_eq!(w.surface_point, w.location);
+        let n = w.normal.expect("normal of the plane");
+        assert_close(n.map(f64::abs), [0.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -133,6 +133,7 @@ pub fn plane_locations(grid: &Grid, scan: &CubeScan, isovertices: &[IsoVertex]) 
                     }),
                     centroid: before[e].centroid,
                     surface_point: before[e].surface_point,
+                    normal: before[e].normal,
                 };
                 assigned[e] = true;
             }

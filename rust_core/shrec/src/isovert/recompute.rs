@@ -74,6 +74,7 @@ pub fn recompute_after_selection(
                     sharp_line: None,
                     centroid: v.centroid,
                     surface_point: v.surface_point,
+                    normal: v.normal,
                 }
             } else {
                 v

@@ -80,17 +80,20 @@ pub fn swap_locations(
             out[a] = IsoVertex {
                 centroid: v.centroid,
                 surface_point: v.surface_point,
+                normal: v.normal,
                 ..w
             };
             out[b] = IsoVertex {
                 centroid: w.centroid,
                 surface_point: w.surface_point,
+                normal: w.normal,
                 ..v
             };
         } else {
             out[b] = IsoVertex {
                 centroid: w.centroid,
                 surface_point: w.surface_point,
+                normal: w.normal,
                 ..v
             };
         }

@@ -26,18 +26,54 @@ pub(super) enum Reject {
     Fold,
     /// Test 6: the neighbour across an ambiguous facet is not merged with `c`.
     AmbiguousFacet,
+    /// The selected vertex lies off the tangent plane of the smooth vertex
+    /// ([`super::MergeParams::tangent_plane_reach`]).
+    OffTangentPlane,
 }
 
 impl Merger<'_> {
-    /// All six tests for merging vertex `v` with selected cube `c`, cheapest first.
+    /// All six tests, and the tangent-plane test, for merging vertex `v` with
+    /// selected cube `c`, cheapest first.
     pub fn check(&self, v: Vert, c: u32) -> Result<(), Reject> {
         self.test_corner_claim(v, c)?;
         self.test_connection(v, c)?;
         self.test_ambiguous_facets(v, c)?;
         self.test_manifold(v, c)?;
         self.test_between(v, c)?;
+        self.test_tangent_plane(v, c)?;
         self.test_small_angle(v, c)?;
         self.test_fold(v, c)
+    }
+
+    /// With [`super::MergeParams::tangent_plane_reach`]: `c`'s vertex lies
+    /// near the tangent plane through the surface point of `v`'s cube, where
+    /// that point lies on one face (the feature a face vertex merges into
+    /// bounds that face).
+    pub fn test_tangent_plane(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        let a = self.cube_of(v);
+        let iv = &self.input.isov[a as usize];
+        let Some(n) = iv.normal else {
+            return Ok(());
+        };
+        if self.num_vertices(a) > 1 {
+            return Ok(());
+        }
+        // The normal is in world proportions: measure in world units, then
+        // in cubes of the finest axis.
+        let sp = self.input.grid.spacing();
+        let finest = sp.iter().copied().fold(f64::INFINITY, f64::min);
+        let p = iv.surface_point;
+        let w = self.input.isov[c as usize].location;
+        let d = (0..3)
+            .map(|t| n[t] * (w[t] - p[t]) * sp[t])
+            .sum::<f64>()
+            .abs()
+            / finest;
+        if d > self.tangent_plane_reach {
+            Err(Reject::OffTangentPlane)
+        } else {
+            Ok(())
+        }
     }
 
     /// With [`super::MergeParams::corner_claims`]: a vertex whose cube a

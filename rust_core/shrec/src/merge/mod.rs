@@ -75,6 +75,12 @@
 //!   Full suite, exact gradients, side by side: TwoCubes from 32 to 33
 //!   (isotropic) and from 21 to 24 (anisotropic) volumes without degree
 //!   errors, nothing else changed.
+//! - **A seventh test, the tangent plane** ([`MergeParams::tangent_plane_reach`],
+//!   [`TANGENT_PLANE_REACH`]). A vertex on a face merges only with a
+//!   selected vertex lying within one cube of that face's tangent plane
+//!   ([`crate::features::IsoVertex::normal`], through the cube's surface
+//!   point): the feature a face vertex joins bounds that face. Cubes with
+//!   several vertices are not tested.
 //! - **Test 1, connection, per vertex.** For a cube with one vertex the
 //!   paper's definition (`c~` shares an active facet or edge with `c` or with
 //!   a cube merged with `c`) says: some quadrilateral around the vertex has a
@@ -195,6 +201,28 @@ pub const NEAR_LINE_REACH: f64 = 2.5;
 /// this many degrees passes the normal test.
 pub const MAX_NORMAL_CHANGE_DEG: f64 = 30.0;
 
+/// [`MergeParams::tangent_plane_reach`]: how far (in cubes of the finest
+/// axis) the selected vertex may lie from the tangent plane of a face
+/// vertex merging into it.
+///
+/// Why a seventh test: a smooth vertex on a face F belongs to a feature of
+/// F's boundary, and such a feature lies on F's plane. The six tests look at
+/// the triangles around the vertex, and test 5 passes a triangle whose
+/// turning sense about its grid edge is kept however far its normal turns,
+/// so a face vertex can merge into the vertex of a neighbouring edge that
+/// does not bound its face. Near a corner on 1,1,2.5 grids the 3x3x3 region
+/// of one edge's cube reaches the face across the corner, 2 cubes (5 world
+/// units) away: its vertices merged 1.6 to 2 cubes off their own plane,
+/// leaving 50 to 90 degree triangles and the face's own edge lost. Measured
+/// on the full suite with exact gradients (shrec only): TwoCubes isotropic
+/// 33 -> 34 of 34 volumes without degree errors (largest angle distance
+/// 90 -> 0.0 degrees), anisotropic 24 -> 27 of 34, the one fold gone, every
+/// other family and spacing unchanged. At 0.6 one anisotropic Cannon volume
+/// loses its degree errors and another gains one; testing cubes with
+/// several vertices too costs an anisotropic Cone volume 5 degree errors
+/// (their one plane belongs to one of the sheets).
+pub const TANGENT_PLANE_REACH: f64 = 1.0;
+
 /// Parameters of section 8. `Default` gives the paper's values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -225,6 +253,14 @@ pub struct MergeParams {
     /// A vertex whose cube a selected 0D cube covered merges only with that
     /// cube (see the module docs, "Corner claims"); on by default.
     pub corner_claims: bool,
+    /// A vertex whose cube's surface point lies on one face (every smooth
+    /// cube, and 1D or 0D cubes beside their feature) merges only with a
+    /// selected vertex at most this far (cubes of the finest axis) from that
+    /// face's tangent plane ([`crate::features::IsoVertex::normal`]); cubes
+    /// with several isosurface vertices have one plane for several sheets
+    /// and are not tested. Infinite or NaN turns the test off. See
+    /// [`TANGENT_PLANE_REACH`].
+    pub tangent_plane_reach: f64,
 }
 
 impl Default for MergeParams {
@@ -239,6 +275,7 @@ impl Default for MergeParams {
             per_vertex: true,
             settle: true,
             corner_claims: true,
+            tangent_plane_reach: TANGENT_PLANE_REACH,
         }
     }
 }

@@ -270,6 +270,8 @@ pub(super) struct Merger<'a> {
     pub extended: bool,
     /// [`super::MergeParams::corner_claims`].
     pub corner_claims: bool,
+    /// [`super::MergeParams::tangent_plane_reach`].
+    pub tangent_plane_reach: f64,
     /// False while whole cubes merge (every free vertex of a cube together);
     /// true once single vertices may merge on their own.
     pub per_vertex: bool,
@@ -342,6 +344,7 @@ impl<'a> Merger<'a> {
             max_normal_change: params.max_normal_change_deg.to_radians(),
             extended: params.extended,
             corner_claims: params.corner_claims,
+            tangent_plane_reach: params.tangent_plane_reach,
             per_vertex: false,
             target: vec![None; input.dual.num_vertices()],
             links: FxSet::default(),

@@ -78,6 +78,7 @@ impl Fixture {
                     sharp_line: None,
                     centroid: m,
                     surface_point: m,
+                    normal: None,
                 }
             })
             .collect();
@@ -887,4 +888,80 @@ fn a_vertex_covered_by_a_corner_merges_only_with_that_corner() {
     // And the merge gives it to the corner.
     let map = fx.merge(&MergeParams::default());
     assert_eq!(map.vertex_target[v as usize], Some(corner));
+}
+
+/// The bottom face z = 2.5 of the box on a grid with `spacing`: the smooth
+/// face cube (5,4,2) with its fitted plane, and the 1D cube (4,4,2) that
+/// covers it.
+fn face_beside_an_edge(spacing: [f64; 3]) -> (Fixture, u32, u32) {
+    let boxed = box_volume();
+    let grid = Grid::new(boxed.grid().dims(), spacing, [0.0; 3]).unwrap();
+    let mut fx = Fixture::new(Volume::new(grid, boxed.values().to_vec()).unwrap(), 3.0);
+    // The fixture's centroids are world positions; merging reads the unit grid.
+    let unit = |p: [f64; 3]| std::array::from_fn(|t| p[t] / spacing[t]);
+    for p in fx.positions.iter_mut() {
+        *p = unit(*p);
+    }
+    for iv in fx.isov.iter_mut() {
+        (iv.location, iv.centroid, iv.surface_point) =
+            (unit(iv.location), unit(iv.centroid), unit(iv.surface_point));
+    }
+    let a = fx.at([5, 4, 2]);
+    fx.isov[a as usize].normal = Some([0.0, 0.0, -1.0]);
+    let v = fx.vertex([5, 4, 2]) as u32;
+    assert_eq!(fx.positions[v as usize], [5.5, 4.5, 2.5]);
+    let c = fx.select_1d([4, 4, 2]);
+    (fx, v, c)
+}
+
+#[test]
+fn a_face_vertex_merges_only_into_a_vertex_near_its_tangent_plane() {
+    let (mut fx, v, c) = face_beside_an_edge([1.0; 3]);
+    for (z, ok) in [(2.5, true), (3.4, true), (3.6, false), (1.4, false)] {
+        fx.isov[c as usize].location = [4.5, 4.5, z];
+        let r = fx.merger().test_tangent_plane(v, c);
+        assert_eq!(r.is_ok(), ok, "selected vertex at z = {z}: {r:?}");
+    }
+    assert_eq!(fx.merger().check(v, c), Err(Reject::OffTangentPlane));
+    // Off when the reach is infinite or NaN.
+    for reach in [f64::INFINITY, f64::NAN] {
+        let off = MergeParams {
+            tangent_plane_reach: reach,
+            ..MergeParams::default()
+        };
+        assert_eq!(
+            Merger::new(fx.input(), &off).test_tangent_plane(v, c),
+            Ok(())
+        );
+    }
+    // A cube without a fitted plane is not tested.
+    let a = fx.at([5, 4, 2]);
+    fx.isov[a as usize].normal = None;
+    assert_eq!(fx.merger().test_tangent_plane(v, c), Ok(()));
+}
+
+#[test]
+fn the_tangent_plane_reach_is_in_world_units() {
+    // Half a cube off the plane along z: 0.5 on a unit grid, 1.25 cubes of
+    // the finest axis when z is 2.5 times coarser.
+    let (mut fx, v, c) = face_beside_an_edge([1.0; 3]);
+    fx.isov[c as usize].location = [4.5, 4.5, 3.0];
+    assert_eq!(fx.merger().test_tangent_plane(v, c), Ok(()));
+    let (mut fx, v, c) = face_beside_an_edge([1.0, 1.0, 2.5]);
+    fx.isov[c as usize].location = [4.5, 4.5, 3.0];
+    assert_eq!(
+        fx.merger().test_tangent_plane(v, c),
+        Err(Reject::OffTangentPlane)
+    );
+}
+
+#[test]
+fn a_cube_with_several_vertices_is_not_tangent_plane_tested() {
+    // Two sheets share one cube and one fitted plane: the plane says
+    // nothing about either sheet.
+    let (mut fx, a, _, c) = ambiguous_pair();
+    fx.isov[a as usize].normal = Some([0.0, 0.0, 1.0]);
+    fx.isov[c as usize].location = [2.0, 1.0, 9.0];
+    let v = fx.dual.first_vertex[a as usize];
+    assert_eq!(fx.merger().test_tangent_plane(v, c), Ok(()));
 }

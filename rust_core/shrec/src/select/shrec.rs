@@ -351,6 +351,7 @@ mod tests {
                     sharp_line: None,
                     centroid: c,
                     surface_point: c,
+                    normal: None,
                 }
             })
             .collect();

@@ -230,6 +230,7 @@ mod tests {
             sharp_line: None,
             centroid: p,
             surface_point: p,
+            normal: None,
         }
     }
 
