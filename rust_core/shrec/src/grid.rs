@@ -62,6 +62,11 @@ impl Grid {
     pub fn spacing(&self) -> [f64; 3] {
         self.spacing
     }
+    /// The smallest spacing: the world length of one cube of the finest
+    /// axis, the unit of the distance limits that are meant in world terms.
+    pub fn finest_spacing(&self) -> f64 {
+        finest_spacing(self.spacing)
+    }
     pub fn origin(&self) -> [f64; 3] {
         self.origin
     }
@@ -210,4 +215,9 @@ mod tests {
         assert_eq!(g.world_to_grid(w), [0.5, 0.25, 1.0]);
         assert_eq!(g.num_cubes(), 4 * 5 * 6);
     }
+}
+
+/// The smallest of three spacings ([`Grid::finest_spacing`]).
+pub fn finest_spacing(spacing: [f64; 3]) -> f64 {
+    spacing.iter().copied().fold(f64::INFINITY, f64::min)
 }

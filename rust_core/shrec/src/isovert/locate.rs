@@ -127,7 +127,7 @@ fn nearest_foot_planes(
 /// [`IsovertParams::smooth_foot_reach`] in world units: cubes of the finest
 /// axis.
 fn foot_reach(params: &IsovertParams, spacing: [f64; 3]) -> f64 {
-    params.smooth_foot_reach * spacing.iter().copied().fold(f64::INFINITY, f64::min)
+    params.smooth_foot_reach * crate::grid::finest_spacing(spacing)
 }
 
 /// [`IsoVertex::surface_point`] of a 1D or 0D feature cube (`world` planes,

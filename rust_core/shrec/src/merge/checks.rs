@@ -26,8 +26,8 @@ pub(super) enum Reject {
     Fold,
     /// Test 6: the neighbour across an ambiguous facet is not merged with `c`.
     AmbiguousFacet,
-    /// The selected vertex lies off the tangent plane of the smooth vertex
-    /// ([`super::MergeParams::tangent_plane_reach`]).
+    /// The selected vertex lies off the tangent plane of the face the vertex
+    /// lies on ([`super::MergeParams::tangent_plane_reach`]).
     OffTangentPlane,
 }
 
@@ -58,17 +58,15 @@ impl Merger<'_> {
         if self.num_vertices(a) > 1 {
             return Ok(());
         }
-        // The normal is in world proportions: measure in world units, then
-        // in cubes of the finest axis.
-        let sp = self.input.grid.spacing();
-        let finest = sp.iter().copied().fold(f64::INFINITY, f64::min);
+        // The normal is in world proportions: measure in world units, in
+        // cubes of the finest axis.
         let p = iv.surface_point;
         let w = self.input.isov[c as usize].location;
+        let m = self.finest_axis_metric;
         let d = (0..3)
-            .map(|t| n[t] * (w[t] - p[t]) * sp[t])
+            .map(|t| n[t] * (w[t] - p[t]) * m[t])
             .sum::<f64>()
-            .abs()
-            / finest;
+            .abs();
         if d > self.tangent_plane_reach {
             Err(Reject::OffTangentPlane)
         } else {

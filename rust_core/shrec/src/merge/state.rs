@@ -272,6 +272,9 @@ pub(super) struct Merger<'a> {
     pub corner_claims: bool,
     /// [`super::MergeParams::tangent_plane_reach`].
     pub tangent_plane_reach: f64,
+    /// Unit-grid to world lengths in cubes of the finest axis, per axis
+    /// (spacing / finest spacing).
+    pub finest_axis_metric: [f64; 3],
     /// False while whole cubes merge (every free vertex of a cube together);
     /// true once single vertices may merge on their own.
     pub per_vertex: bool,
@@ -345,6 +348,10 @@ impl<'a> Merger<'a> {
             extended: params.extended,
             corner_claims: params.corner_claims,
             tangent_plane_reach: params.tangent_plane_reach,
+            finest_axis_metric: {
+                let sp = input.grid.spacing();
+                sp.map(|s| s / input.grid.finest_spacing())
+            },
             per_vertex: false,
             target: vec![None; input.dual.num_vertices()],
             links: FxSet::default(),
