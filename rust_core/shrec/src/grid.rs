@@ -179,6 +179,11 @@ impl Grid {
     }
 }
 
+/// The smallest of three spacings ([`Grid::finest_spacing`]).
+pub fn finest_spacing(spacing: [f64; 3]) -> f64 {
+    spacing.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -215,9 +220,4 @@ mod tests {
         assert_eq!(g.world_to_grid(w), [0.5, 0.25, 1.0]);
         assert_eq!(g.num_cubes(), 4 * 5 * 6);
     }
-}
-
-/// The smallest of three spacings ([`Grid::finest_spacing`]).
-pub fn finest_spacing(spacing: [f64; 3]) -> f64 {
-    spacing.iter().copied().fold(f64::INFINITY, f64::min)
 }
