@@ -252,7 +252,7 @@ fn main() {
     );
     for (v, d) in odd.iter().take(40) {
         println!("  deg {d}: {}", describe(*v));
-        if *d == 1 {
+        if *d == 1 || args.iter().any(|x| x == "edges") {
             for (&(a, b), ts) in &edges {
                 if (a != *v && b != *v) || ts.len() != 2 {
                     continue;

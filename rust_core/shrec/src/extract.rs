@@ -1,6 +1,7 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
 use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
+use crate::crease_repair::{repair_sharp_graph, CreaseRepairParams, TangentPlanes};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
@@ -111,6 +112,9 @@ pub struct Params {
     pub merge: MergeParams,
     /// Edge flips after the collapse (SHREC only; see [`crate::flip`]).
     pub flip: FlipParams,
+    /// Flips of sharp edges at smooth vertices after the fold flips (SHREC
+    /// only; see [`crate::crease_repair`]).
+    pub crease_repair: CreaseRepairParams,
     /// Needle edge collapses after the flips (SHREC only; see
     /// [`crate::needles`]).
     pub needles: NeedleParams,
@@ -127,6 +131,7 @@ impl Default for Params {
             select: SelectParams::default(),
             merge: MergeParams::default(),
             flip: FlipParams::default(),
+            crease_repair: CreaseRepairParams::default(),
             needles: NeedleParams::default(),
         }
     }
@@ -151,6 +156,10 @@ pub struct Stats {
     pub merged_cubes: usize,
     /// Mesh edges flipped to remove folds and slivers ([`crate::flip`]).
     pub flipped_edges: usize,
+    /// Sharp mesh edges at smooth vertices flipped ([`crate::crease_repair`]).
+    pub crease_flips: usize,
+    /// Smooth vertices collapsed into a neighbour ([`crate::crease_repair`]).
+    pub crease_collapses: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
     /// Pairs of opposite triangles on the same vertices removed
@@ -459,6 +468,28 @@ fn sharp(
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
+        // The tangent plane of each face vertex left where its own cube put
+        // it (a cube with several vertices has no one plane).
+        let normals: Vec<Option<[f64; 3]>> = (0..dv.num_vertices())
+            .map(|v| {
+                let a = dv.vertex_cube[v] as usize;
+                let end = dv
+                    .first_vertex
+                    .get(a + 1)
+                    .map_or(dv.num_vertices(), |&f| f as usize);
+                let single = end - dv.first_vertex[a] as usize == 1;
+                (vertex_map[v] as usize == v && map.vertex_target[v].is_none() && single)
+                    .then_some(isov[a].normal)
+                    .flatten()
+            })
+            .collect();
+        (stages.stats.crease_flips, stages.stats.crease_collapses) = repair_sharp_graph(
+            &mut triangles,
+            &positions,
+            &kinds,
+            TangentPlanes::new(&normals, &positions),
+            &params.crease_repair,
+        );
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
         if n > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();

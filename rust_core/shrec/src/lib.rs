@@ -6,6 +6,7 @@
 //! [`Gradients`]) into an [`Extraction`].
 
 pub mod collapse;
+pub mod crease_repair;
 pub mod cube;
 pub mod dual;
 pub mod error;

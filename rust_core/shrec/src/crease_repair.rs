@@ -1,0 +1,793 @@
+//! Repairs of the sharp-edge graph: edge flips and vertex collapses that
+//! take sharp mesh edges off face vertices.
+//!
+//! A sharp feature of the surface should come out as a chain of mesh edges
+//! between selected (edge and corner) vertices: section 8 merges the
+//! vertices along the feature into the selected ones, and the triangles on
+//! either side of the chain lie on the two faces. A sharp mesh edge (dihedral
+//! angle below the SHREC paper's 140 degrees, section 3) at a smooth vertex
+//! is then a defect: a quadrilateral diagonal, or a fan of triangles, that
+//! cuts across a face next to a feature. It appears where two features come
+//! within a cube or two of each other (two edges leaving a corner 44 degrees
+//! apart in grid units where the world angle is 90, on 1, 1, 2.5 spacing),
+//! so that a face vertex's quadrilaterals reach the other feature: the
+//! triangle (face vertex, corner, far edge vertex) then spans two faces, or
+//! a face vertex sits inside the triangle of three feature vertices with a
+//! fan of three triangles over a face it does not lie on. The positions are
+//! right; the connectivity is not.
+//!
+//! Two local operations repair it, both only when they strictly lower the
+//! number of vertices out of place in the sharp-edge graph (an edge vertex
+//! without exactly two sharp edges, a smooth vertex with one or more than
+//! two; corners are free), and never leaving a fold:
+//! - [`flip_spurious_sharp_edges`]: flip a sharp edge when the new edge does
+//!   not exist yet and the new pair is neither folded nor turned against the
+//!   old pair, ties broken by the number of sharp edges at smooth vertices;
+//! - [`collapse_spurious_vertices`]: collapse a smooth vertex with sharp
+//!   edges into a neighbour (which keeps its position), when every remaining
+//!   edge stays manifold and no triangle turns over.
+//!
+//! Neither may leave a triangle with an angle under
+//! [`CreaseRepairParams::min_angle_deg`], or turned more than
+//! [`CreaseRepairParams::max_normal_deviation_deg`] from the tangent plane
+//! of one of its face vertices, unless the old triangles already were.
+//! Flips with the largest gain go first. Each
+//! operation lowers a count, so the sweeps end; vertices and edges are
+//! visited in a fixed order, so the result does not depend on the number of
+//! threads.
+//!
+//! Measured on the full suite with exact gradients (shrec only, against the
+//! same code without the repair): anisotropic volumes without degree errors
+//! TwoCubes 27 -> 32 of 34, Flange 32 -> 38 of 39, Cone 12 -> 14 of 14,
+//! Cannon 13 -> 14 of 15; the largest anisotropic angle distance of Cone
+//! 74 -> 24 degrees and of TwoCubes 90 -> 57; the isotropic volumes
+//! unchanged. Without the tangent-plane guard, one anisotropic Cone volume
+//! went from 17 to 86 degrees; with a 30 degree guard three anisotropic
+//! Flange volumes kept 2 to 3 degree errors the repair removes at 60.
+
+use crate::mesh::FeatureKind;
+use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// The dihedral angle, in degrees, under which a mesh edge is sharp: the
+/// sharp-edge degree test's 140 degrees (section 13.3).
+pub const SHARP_DIHEDRAL_DEG: f64 = 140.0;
+
+/// When to repair the sharp-edge graph.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CreaseRepairParams {
+    pub enabled: bool,
+    /// Dihedral angle (degrees) under which an edge is sharp
+    /// ([`SHARP_DIHEDRAL_DEG`]).
+    pub sharp_dihedral_deg: f64,
+    /// A flip may not leave a triangle with a smaller angle than this
+    /// (degrees) unless the old pair already had one.
+    pub min_angle_deg: f64,
+    /// A repair may not turn a triangle further than this (degrees) from the
+    /// tangent plane of one of its face vertices, unless the old triangles
+    /// were already further off. Loose on purpose: the planes of face
+    /// vertices next to a feature may belong to the other face, and the
+    /// guard is there against triangles turned across the surface.
+    pub max_normal_deviation_deg: f64,
+    /// Sweeps over the candidate edges; each sweep only looks at edges next to
+    /// a flip of the previous one.
+    pub max_sweeps: usize,
+}
+
+impl Default for CreaseRepairParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            sharp_dihedral_deg: SHARP_DIHEDRAL_DEG,
+            min_angle_deg: 5.0,
+            max_normal_deviation_deg: 60.0,
+            max_sweeps: 8,
+        }
+    }
+}
+
+/// The cosine of a triangle's smallest angle (1 when degenerate).
+fn smallest_angle_cos(p: V, q: V, r: V) -> f64 {
+    let cos_at = |p: V, q: V, r: V| {
+        let (u, w) = (sub(q, p), sub(r, p));
+        let n = (dot(u, u) * dot(w, w)).sqrt();
+        if n > 0.0 {
+            dot(u, w) / n
+        } else {
+            1.0
+        }
+    };
+    cos_at(p, q, r).max(cos_at(q, r, p)).max(cos_at(r, p, q))
+}
+
+/// Cosine of the angle between two vectors; None when one is zero.
+fn cos_between(u: V, w: V) -> Option<f64> {
+    let n = (dot(u, u) * dot(w, w)).sqrt();
+    (n > 0.0).then(|| dot(u, w) / n)
+}
+
+/// The surface normals known at the vertices: how far the triangles stray
+/// from the tangent planes of their face vertices.
+#[derive(Debug, Clone, Copy)]
+pub struct TangentPlanes<'a> {
+    /// Per vertex, the unit normal of its tangent plane where it has one
+    /// (either sign).
+    pub normals: &'a [Option<V>],
+    positions: &'a [V],
+}
+
+impl<'a> TangentPlanes<'a> {
+    pub fn new(normals: &'a [Option<V>], positions: &'a [V]) -> Self {
+        Self { normals, positions }
+    }
+
+    /// The cosine of the largest angle between triangle `t` and the tangent
+    /// plane of one of its vertices (1 when none has a plane, 0 when `t` is
+    /// degenerate).
+    fn agreement(&self, t: [u32; 3]) -> f64 {
+        let p = |v: u32| self.positions[v as usize];
+        let n = normal(p(t[0]), p(t[1]), p(t[2]));
+        t.iter()
+            .filter_map(|&v| self.normals.get(v as usize).copied().flatten())
+            .map(|m| cos_between(n, m).map_or(0.0, f64::abs))
+            .fold(1.0, f64::min)
+    }
+
+    /// True when the new triangles stray no further from the tangent planes
+    /// than the old ones or than `cos_limit` allows.
+    fn keeps(&self, old: &[[u32; 3]], new: &[[u32; 3]], cos_limit: f64) -> bool {
+        let worst = |ts: &[[u32; 3]]| ts.iter().map(|&t| self.agreement(t)).fold(1.0, f64::min);
+        worst(new) >= worst(old).min(cos_limit)
+    }
+}
+
+/// Flip sharp edges of the oriented triangle mesh in place where that puts
+/// fewer vertices out of place in the sharp-edge graph (see the module
+/// docs); returns how many edges were flipped. `positions` and
+/// `kinds` are indexed by the triangles' vertex ids.
+pub fn flip_spurious_sharp_edges(
+    triangles: &mut [[u32; 3]],
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+) -> usize {
+    if !params.enabled {
+        return 0;
+    }
+    let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
+    // Normals more than this far apart make a sharp edge.
+    let cos_sharp = (180.0 - params.sharp_dihedral_deg).to_radians().cos();
+    let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    let mut half: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
+    let mut undirected_count: HashMap<(u32, u32), u32> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            half.insert((a, b), t as u32);
+            *undirected_count.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let p = |v: u32| positions[v as usize];
+    let tri_normal_early = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
+    let is_sharp = |n: V, m: V| cos_between(n, m).is_none_or(|c| c < cos_sharp);
+    // Sharp degree of each vertex, as the degree test counts it (an edge
+    // without exactly two triangles counts as sharp).
+    let mut degree = vec![0u32; positions.len()];
+    for (&(x, y), &count) in &undirected_count {
+        let sharp = count != 2
+            || match (half.get(&(x, y)), half.get(&(y, x))) {
+                (Some(&t), Some(&u)) => is_sharp(
+                    tri_normal_early(triangles[t as usize]),
+                    tri_normal_early(triangles[u as usize]),
+                ),
+                _ => true,
+            };
+        if sharp {
+            degree[x as usize] += 1;
+            degree[y as usize] += 1;
+        }
+    }
+    // A vertex out of place in the sharp-edge graph: an edge vertex not on
+    // one chain, a smooth vertex at the end of one or at a branch.
+    let irregular = |v: u32, deg: u32| match kinds[v as usize] {
+        FeatureKind::Smooth => deg != 0 && deg != 2,
+        FeatureKind::Edge => deg != 2,
+        FeatureKind::Corner => false,
+    };
+    let tri_normal = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
+    let smooth = |v: u32| kinds[v as usize] == FeatureKind::Smooth;
+    // A sharp edge between triangles with normals n and m, one end smooth.
+    let spurious = |x: u32, y: u32, n: V, m: V| {
+        (smooth(x) || smooth(y)) && cos_between(n, m).is_some_and(|c| c < cos_sharp)
+    };
+    let apex = |tri: [u32; 3], a: u32, b: u32| {
+        tri.into_iter()
+            .find(|&v| v != a && v != b)
+            .expect("a triangle has three distinct vertices")
+    };
+    let mut flips = 0;
+    // Largest gains first: a flip that puts four vertices in place before
+    // one that puts one, so an early small gain does not block a larger one
+    // (the last level takes flips that only lower the sharp edges at smooth
+    // vertices).
+    for need in (0..=4usize).rev() {
+        let mut candidates: Vec<(u32, u32)> = undirected_count
+            .iter()
+            .filter(|&(_, &n)| n == 2)
+            .map(|(&e, _)| e)
+            .collect();
+        candidates.sort_unstable();
+        for _ in 0..params.max_sweeps {
+            let mut touched: Vec<(u32, u32)> = Vec::new();
+            for &(a, c) in &candidates {
+                let (Some(&t1), Some(&t2)) = (half.get(&(a, c)), half.get(&(c, a))) else {
+                    continue;
+                };
+                if undirected_count.get(&(a, c)) != Some(&2) {
+                    continue;
+                }
+                let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
+                let (n1, n2) = (tri_normal(tri1), tri_normal(tri2));
+                if !is_sharp(n1, n2) {
+                    continue;
+                }
+                let b = apex(tri1, a, c);
+                let d = apex(tri2, a, c);
+                if b == d || undirected_count.contains_key(&(b.min(d), b.max(d))) {
+                    continue;
+                }
+                // Old pair (a, c, b), (c, a, d); new pair (b, a, d), (d, c, b).
+                let new1 = [b, a, d];
+                let new2 = [d, c, b];
+                let (m1, m2) = (tri_normal(new1), tri_normal(new2));
+                let old_sum = add(n1, n2);
+                let faces_on = |m: V| cos_between(m, old_sum).is_some_and(|x| x > 0.0);
+                if !faces_on(m1) || !faces_on(m2) || cos_between(m1, m2).is_none_or(|x| x < 0.0) {
+                    continue;
+                }
+                let old_quality =
+                    smallest_angle_cos(p(a), p(c), p(b)).max(smallest_angle_cos(p(c), p(a), p(d)));
+                let new_quality =
+                    smallest_angle_cos(p(b), p(a), p(d)).max(smallest_angle_cos(p(d), p(c), p(b)));
+                if new_quality > cos_min_angle && new_quality > old_quality {
+                    continue;
+                }
+                if !planes.keeps(&[tri1, tri2], &[new1, new2], cos_deviation) {
+                    continue;
+                }
+                // The four outer edges keep their directed half in the same
+                // place; only the triangle holding it (and so its normal) changes.
+                let outer = [
+                    ((b, a), n1, m1),
+                    ((c, b), n1, m2),
+                    ((a, d), n2, m1),
+                    ((d, c), n2, m2),
+                ];
+                let mut before = usize::from(spurious(a, c, n1, n2));
+                let mut after = usize::from(spurious(b, d, m1, m2));
+                // Sharp degrees of a, b, c, d after the flip.
+                let mut new_degree = [a, b, c, d].map(|v| degree[v as usize] as i64);
+                let slot = |v: u32| {
+                    [a, b, c, d]
+                        .iter()
+                        .position(|&x| x == v)
+                        .expect("quad vertex")
+                };
+                let mut bump = |x: u32, y: u32, by: i64| {
+                    new_degree[slot(x)] += by;
+                    new_degree[slot(y)] += by;
+                };
+                bump(a, c, -1);
+                if is_sharp(m1, m2) {
+                    bump(b, d, 1);
+                }
+                let mut blocked = false;
+                for ((x, y), old, new) in outer {
+                    let Some(&across) = half.get(&(y, x)) else {
+                        blocked = true;
+                        break;
+                    };
+                    let na = tri_normal(triangles[across as usize]);
+                    before += usize::from(spurious(x, y, old, na));
+                    after += usize::from(spurious(x, y, new, na));
+                    bump(
+                        x,
+                        y,
+                        i64::from(is_sharp(new, na)) - i64::from(is_sharp(old, na)),
+                    );
+                }
+                if blocked {
+                    continue;
+                }
+                let quad = [a, b, c, d];
+                let irregular_before = (0..4)
+                    .filter(|&i| irregular(quad[i], degree[quad[i] as usize]))
+                    .count();
+                let irregular_after = (0..4)
+                    .filter(|&i| irregular(quad[i], new_degree[i].max(0) as u32))
+                    .count();
+                let gain = irregular_before.saturating_sub(irregular_after);
+                if irregular_after > irregular_before
+                    || gain < need
+                    || (gain == 0 && after >= before)
+                {
+                    continue;
+                }
+                for i in 0..4 {
+                    degree[quad[i] as usize] = new_degree[i].max(0) as u32;
+                }
+                triangles[t1 as usize] = new1;
+                triangles[t2 as usize] = new2;
+                half.remove(&(a, c));
+                half.remove(&(c, a));
+                for (t, tri) in [(t1, new1), (t2, new2)] {
+                    for k in 0..3 {
+                        half.insert((tri[k], tri[(k + 1) % 3]), t);
+                    }
+                }
+                undirected_count.remove(&(a.min(c), a.max(c)));
+                undirected_count.insert((b.min(d), b.max(d)), 2);
+                flips += 1;
+                for (x, y) in [(a, b), (b, c), (c, d), (d, a)] {
+                    touched.push((x.min(y), x.max(y)));
+                }
+            }
+            if touched.is_empty() {
+                break;
+            }
+            touched.sort_unstable();
+            touched.dedup();
+            candidates = touched;
+        }
+    }
+    flips
+}
+
+/// The whole repair (see the module docs): flips, collapses of the smooth
+/// vertices still out of place, and flips again (a collapse can leave a
+/// diagonal a flip now straightens). Returns (flips, collapses).
+pub fn repair_sharp_graph(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+) -> (usize, usize) {
+    let mut flips = flip_spurious_sharp_edges(triangles, positions, kinds, planes, params);
+    let collapses = collapse_spurious_vertices(triangles, positions, kinds, planes, params);
+    if collapses > 0 {
+        flips += flip_spurious_sharp_edges(triangles, positions, kinds, planes, params);
+    }
+    (flips, collapses)
+}
+
+/// The triangles around each vertex, and the mesh as it would be after
+/// collapsing one vertex into a neighbour.
+struct Collapser<'a> {
+    triangles: Vec<[u32; 3]>,
+    around: Vec<Vec<u32>>,
+    positions: &'a [V],
+    kinds: &'a [FeatureKind],
+    cos_sharp: f64,
+}
+
+/// A tentative collapse of `from` into `into`: the triangles it changes.
+struct Tentative {
+    from: u32,
+    into: u32,
+    /// (triangle, its new corners; all u32::MAX when it vanishes).
+    changed: Vec<(u32, [u32; 3])>,
+}
+
+impl Collapser<'_> {
+    fn normal(&self, t: [u32; 3]) -> V {
+        let p = |v: u32| self.positions[v as usize];
+        normal(p(t[0]), p(t[1]), p(t[2]))
+    }
+
+    /// The live triangles around `v`, with `tent` applied when given.
+    fn star(&self, v: u32, tent: Option<&Tentative>) -> Vec<[u32; 3]> {
+        let mut ids: Vec<u32> = self.around[v as usize].clone();
+        if let Some(t) = tent {
+            if v == t.from {
+                return Vec::new();
+            }
+            if v == t.into {
+                ids.extend(&self.around[t.from as usize]);
+                ids.sort_unstable();
+                ids.dedup();
+            }
+        }
+        ids.into_iter()
+            .map(|id| {
+                tent.and_then(|t| t.changed.iter().find(|c| c.0 == id))
+                    .map_or(self.triangles[id as usize], |c| c.1)
+            })
+            .filter(|t| t[0] != u32::MAX)
+            .collect()
+    }
+
+    /// Sharp degree of `v` and whether every edge at it has exactly two
+    /// triangles, oppositely oriented.
+    fn degree(&self, v: u32, tent: Option<&Tentative>) -> (u32, bool) {
+        let star = self.star(v, tent);
+        let mut others: Vec<u32> = star.iter().flatten().copied().filter(|&x| x != v).collect();
+        others.sort_unstable();
+        others.dedup();
+        let mut deg = 0;
+        let mut manifold = true;
+        for &o in &others {
+            let tris: Vec<&[u32; 3]> = star.iter().filter(|t| t.contains(&o)).collect();
+            let forward = |t: &[u32; 3]| (0..3).any(|k| t[k] == v && t[(k + 1) % 3] == o);
+            let ok = tris.len() == 2 && forward(tris[0]) != forward(tris[1]);
+            manifold &= ok;
+            let sharp = !ok
+                || cos_between(self.normal(*tris[0]), self.normal(*tris[1]))
+                    .is_none_or(|c| c < self.cos_sharp);
+            deg += u32::from(sharp);
+        }
+        (deg, manifold)
+    }
+
+    fn irregular(&self, v: u32, deg: u32) -> bool {
+        match self.kinds[v as usize] {
+            FeatureKind::Smooth => deg != 0 && deg != 2,
+            FeatureKind::Edge => deg != 2,
+            FeatureKind::Corner => false,
+        }
+    }
+
+    /// The neighbours of `v`, sorted.
+    fn neighbours(&self, v: u32) -> Vec<u32> {
+        let mut n: Vec<u32> = self
+            .star(v, None)
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|&x| x != v)
+            .collect();
+        n.sort_unstable();
+        n.dedup();
+        n
+    }
+}
+
+/// Collapse smooth vertices into a neighbour where that lowers the number of
+/// vertices out of place in the sharp-edge graph (see the module docs: a
+/// face vertex whose triangles cover a face it does not lie on). The
+/// surviving vertex keeps its position. Returns how many vertices went.
+pub fn collapse_spurious_vertices(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+) -> usize {
+    if !params.enabled {
+        return 0;
+    }
+    let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
+    let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    let mut around = vec![Vec::new(); positions.len()];
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            around[v as usize].push(t as u32);
+        }
+    }
+    let mut m = Collapser {
+        triangles: std::mem::take(triangles),
+        around,
+        positions,
+        kinds,
+        cos_sharp: (180.0 - params.sharp_dihedral_deg).to_radians().cos(),
+    };
+    let p = |v: u32| positions[v as usize];
+    let mut collapsed = 0;
+    for s in 0..positions.len() as u32 {
+        if kinds[s as usize] != FeatureKind::Smooth || m.around[s as usize].is_empty() {
+            continue;
+        }
+        let (deg_s, _) = m.degree(s, None);
+        if deg_s == 0 {
+            continue;
+        }
+        let ring = m.neighbours(s);
+        let mut affected = ring.clone();
+        affected.push(s);
+        let before = affected
+            .iter()
+            .filter(|&&v| m.irregular(v, m.degree(v, None).0))
+            .count();
+        // The neighbour that leaves fewest vertices out of place (the
+        // first of them in id order).
+        let mut best: Option<(usize, Tentative)> = None;
+        for &n in &ring {
+            let star = m.around[s as usize].clone();
+            let mut changed = Vec::new();
+            let mut ok = true;
+            let mut vanish = 0;
+            for &id in &star {
+                let t = m.triangles[id as usize];
+                if t.contains(&n) {
+                    changed.push((id, [u32::MAX; 3]));
+                    vanish += 1;
+                    continue;
+                }
+                let new = t.map(|x| if x == s { n } else { x });
+                let (before, after) = (m.normal(t), m.normal(new));
+                let turned = cos_between(before, after).is_none_or(|c| c <= 0.0);
+                let q_old = smallest_angle_cos(p(t[0]), p(t[1]), p(t[2]));
+                let q_new = smallest_angle_cos(p(new[0]), p(new[1]), p(new[2]));
+                if turned || (q_new > cos_min_angle && q_new > q_old) {
+                    ok = false;
+                    break;
+                }
+                changed.push((id, new));
+            }
+            if !ok || vanish != 2 {
+                continue;
+            }
+            let old: Vec<[u32; 3]> = star.iter().map(|&id| m.triangles[id as usize]).collect();
+            let new: Vec<[u32; 3]> = changed
+                .iter()
+                .map(|c| c.1)
+                .filter(|t| t[0] != u32::MAX)
+                .collect();
+            if !planes.keeps(&old, &new, cos_deviation) {
+                continue;
+            }
+            // Removed triangles are marked with u32::MAX corners.
+            let tent = Tentative {
+                from: s,
+                into: n,
+                changed,
+            };
+            let mut after = 0;
+            let mut manifold = true;
+            for &v in &ring {
+                let (d, ok) = m.degree(v, Some(&tent));
+                manifold &= ok;
+                after += usize::from(m.irregular(v, d));
+            }
+            if manifold && after < before && best.as_ref().is_none_or(|b| after < b.0) {
+                best = Some((after, tent));
+            }
+        }
+        if let Some((_, tent)) = best {
+            let n = tent.into;
+            for &(id, new) in &tent.changed {
+                let old = m.triangles[id as usize];
+                m.triangles[id as usize] = new;
+                if new[0] == u32::MAX {
+                    for v in old {
+                        m.around[v as usize].retain(|&x| x != id);
+                    }
+                } else {
+                    m.around[n as usize].push(id);
+                }
+            }
+            m.around[s as usize].clear();
+            m.around[n as usize].sort_unstable();
+            m.around[n as usize].dedup();
+            collapsed += 1;
+        }
+    }
+    *triangles = m
+        .triangles
+        .into_iter()
+        .filter(|t| t[0] != u32::MAX)
+        .collect();
+    collapsed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vec3::cross;
+
+    /// A unit cube, each face split into four triangles around a smooth
+    /// centre vertex; the eight corners are corner vertices, so the sharp
+    /// graph is the twelve cube edges and every vertex is in place.
+    fn cube() -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>) {
+        let mut pos: Vec<V> = (0..8)
+            .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
+            .collect();
+        let mut kinds = vec![FeatureKind::Corner; 8];
+        let mut tris = Vec::new();
+        for axis in 0..3 {
+            for side in 0..2 {
+                let mut centre = [0.5; 3];
+                centre[axis] = side as f64;
+                let mut n = [0.0f64; 3];
+                n[axis] = if side == 1 { 1.0 } else { -1.0 };
+                let u = [n[1].abs() + n[2].abs(), n[0].abs(), 0.0];
+                let w = cross(n, u);
+                let mut corners: Vec<u32> = (0..8u32)
+                    .filter(|&i| pos[i as usize][axis] == side as f64)
+                    .collect();
+                let angle = |i: &u32| {
+                    let d = sub(pos[*i as usize], centre);
+                    dot(d, w).atan2(dot(d, u))
+                };
+                corners.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+                let c = pos.len() as u32;
+                pos.push(centre);
+                kinds.push(FeatureKind::Smooth);
+                for k in 0..4 {
+                    tris.push([c, corners[k], corners[(k + 1) % 4]]);
+                }
+            }
+        }
+        (pos, kinds, tris)
+    }
+
+    /// The triangles as a sorted set, each rotated to start at its smallest id.
+    fn canonical(tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
+        let mut out: Vec<[u32; 3]> = tris
+            .iter()
+            .map(|t| {
+                let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+                [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn the_cube_faces_point_outwards() {
+        let (pos, _, tris) = cube();
+        for t in &tris {
+            let n = normal(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+            let c = pos[t[0] as usize];
+            assert!(dot(n, sub(c, [0.5; 3])) > 0.0);
+        }
+    }
+
+    #[test]
+    fn a_clean_mesh_is_left_alone() {
+        let (pos, kinds, mut tris) = cube();
+        let before = tris.clone();
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            flip_spurious_sharp_edges(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params
+            ),
+            0
+        );
+        assert_eq!(
+            collapse_spurious_vertices(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params
+            ),
+            0
+        );
+        assert_eq!(tris, before);
+    }
+
+    #[test]
+    fn a_diagonal_across_a_cube_edge_is_flipped_back() {
+        let (pos, kinds, mut tris) = cube();
+        let clean = canonical(&tris);
+        // Cube edge 0-1 between the faces y = 0 and z = 0: replace it by the
+        // diagonal between the two face centres, which crosses the edge.
+        let holds = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
+        let t1 = tris.iter().position(|t| holds(t, 0, 1)).unwrap();
+        let t2 = tris.iter().position(|t| holds(t, 1, 0)).unwrap();
+        let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != 0 && v != 1).unwrap();
+        let (b, d) = (apex(tris[t1]), apex(tris[t2]));
+        tris[t1] = [b, 0, d];
+        tris[t2] = [d, 1, b];
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            flip_spurious_sharp_edges(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params
+            ),
+            1
+        );
+        assert_eq!(canonical(&tris), clean);
+        // Switched off, the broken mesh stays as it is.
+        tris[t1] = [b, 0, d];
+        tris[t2] = [d, 1, b];
+        let broken = tris.clone();
+        let off = CreaseRepairParams {
+            enabled: false,
+            ..params
+        };
+        assert_eq!(
+            flip_spurious_sharp_edges(&mut tris, &pos, &kinds, TangentPlanes::new(&[], &pos), &off),
+            0
+        );
+        assert_eq!(tris, broken);
+    }
+
+    #[test]
+    fn a_face_vertex_off_its_face_is_collapsed() {
+        let (mut pos, mut kinds, mut tris) = cube();
+        let clean = canonical(&tris);
+        // Split one triangle of the face z = 0 at a smooth vertex pushed 0.4
+        // out of the face: a fan of three triangles with sharp edges at it.
+        let t = tris
+            .iter()
+            .position(|t| t.iter().all(|&v| pos[v as usize][2] == 0.0))
+            .unwrap();
+        let [a, b, c] = tris[t];
+        let mut s = [0.0; 3];
+        for v in [a, b, c] {
+            s = add(s, pos[v as usize]);
+        }
+        let s = [s[0] / 3.0, s[1] / 3.0, -0.4];
+        let sv = pos.len() as u32;
+        pos.push(s);
+        kinds.push(FeatureKind::Smooth);
+        tris[t] = [a, b, sv];
+        tris.push([b, c, sv]);
+        tris.push([c, a, sv]);
+        let params = CreaseRepairParams::default();
+        let (_, collapses) = repair_sharp_graph(
+            &mut tris,
+            &pos,
+            &kinds,
+            TangentPlanes::new(&[], &pos),
+            &params,
+        );
+        assert_eq!(collapses, 1);
+        assert_eq!(canonical(&tris), clean);
+    }
+
+    #[test]
+    fn a_smooth_vertex_on_a_chain_is_kept() {
+        // Cube edge 0-1 split at its midpoint, a smooth vertex: the chain
+        // runs through it with two sharp edges, which is in place.
+        let (mut pos, mut kinds, mut tris) = cube();
+        let m = pos.len() as u32;
+        pos.push([0.5, 0.0, 0.0]);
+        kinds.push(FeatureKind::Smooth);
+        let holds = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
+        let t1 = tris.iter().position(|t| holds(t, 0, 1)).unwrap();
+        let t2 = tris.iter().position(|t| holds(t, 1, 0)).unwrap();
+        let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != 0 && v != 1).unwrap();
+        let (b, d) = (apex(tris[t1]), apex(tris[t2]));
+        tris[t1] = [0, m, b];
+        tris.push([m, 1, b]);
+        tris[t2] = [1, m, d];
+        tris.push([m, 0, d]);
+        let before = tris.clone();
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            flip_spurious_sharp_edges(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params
+            ),
+            0
+        );
+        assert_eq!(
+            collapse_spurious_vertices(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params
+            ),
+            0
+        );
+        assert_eq!(tris, before);
+    }
+}
