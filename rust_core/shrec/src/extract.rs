@@ -1,6 +1,7 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
 use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
+use crate::corner_snap::snap_truncated_corners;
 use crate::crease_repair::{repair_sharp_graph, CreaseRepairParams, TangentPlanes};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
@@ -160,6 +161,9 @@ pub struct Stats {
     pub crease_flips: usize,
     /// Smooth vertices collapsed into a neighbour ([`crate::crease_repair`]).
     pub crease_collapses: usize,
+    /// Truncated corners merged into one corner vertex
+    /// ([`crate::corner_snap`]).
+    pub snapped_corners: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
     /// Pairs of opposite triangles on the same vertices removed
@@ -455,7 +459,7 @@ fn sharp(
     stages.stats.merged_cubes = merged.iter().filter(|&&m| m).count();
     stages.done("merging", 0.8)?;
 
-    let (vertex_map, mut unit_positions, kinds) = collapse(&dv, &isov, &map, &unmerged);
+    let (vertex_map, mut unit_positions, mut kinds) = collapse(&dv, &isov, &map, &unmerged);
     let mut positions: Vec<[f64; 3]> = unit_positions
         .iter()
         .map(|&p| grid.grid_to_world(p))
@@ -490,8 +494,14 @@ fn sharp(
             TangentPlanes::new(&normals, &positions),
             &params.crease_repair,
         );
+        stages.stats.snapped_corners = snap_truncated_corners(
+            &mut triangles,
+            &mut positions,
+            &mut kinds,
+            &params.crease_repair,
+        );
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
-        if n > 0 {
+        if n > 0 || stages.stats.snapped_corners > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
         }
         stages.stats.collapsed_needles = n;

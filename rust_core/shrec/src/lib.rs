@@ -6,6 +6,7 @@
 //! [`Gradients`]) into an [`Extraction`].
 
 pub mod collapse;
+pub mod corner_snap;
 pub mod crease_repair;
 pub mod cube;
 pub mod dual;
@@ -25,6 +26,8 @@ pub mod progress;
 pub mod scan;
 pub mod select;
 pub mod table;
+#[cfg(test)]
+mod test_meshes;
 mod vec3;
 pub mod volume;
 

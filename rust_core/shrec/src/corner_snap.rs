@@ -1,0 +1,394 @@
+//! Truncated corners: a small triangle of three feature vertices where a
+//! corner should be one vertex.
+//!
+//! When the 0D feature of a corner is not found or not selected (on 1, 1, 2.5
+//! grids the three faces' unit-grid normals can leave one singular value
+//! under the threshold, so the corner cubes come out as 1D), the three edges
+//! leaving the corner are selected up to a cube or two from it and the mesh
+//! closes the gap with one triangle between their last vertices: a chamfer,
+//! whose three vertices each have three sharp edges. The corner is where the
+//! three chains meet, so the three vertices are merged into one at the
+//! point closest (least squares) to the three chains' last edges, and it
+//! becomes a corner vertex. Done only when the merge keeps every edge
+//! manifold, turns no triangle over, leaves no new triangle under
+//! [`crate::crease_repair::CreaseRepairParams::min_angle_deg`], and the
+//! point lies within two of the triangle's longest edges of its centroid.
+
+use crate::crease_repair::CreaseRepairParams;
+use crate::mesh::FeatureKind;
+use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
+use nalgebra::{Matrix3, Vector3};
+use std::collections::HashMap;
+
+/// Smallest eigenvalue of the least-squares system below which the three
+/// chains are too close to parallel to meet at a point.
+const MIN_LINE_SPREAD: f64 = 0.1;
+
+fn smallest_angle_cos(p: V, q: V, r: V) -> f64 {
+    let cos_at = |p: V, q: V, r: V| {
+        let (u, w) = (sub(q, p), sub(r, p));
+        let n = (dot(u, u) * dot(w, w)).sqrt();
+        if n > 0.0 {
+            dot(u, w) / n
+        } else {
+            1.0
+        }
+    };
+    cos_at(p, q, r).max(cos_at(q, r, p)).max(cos_at(r, p, q))
+}
+
+/// The point closest, in least squares, to the lines through `points[i]`
+/// with directions `dirs[i]`; None when the lines are nearly parallel.
+fn closest_to_lines(points: &[V], dirs: &[V]) -> Option<V> {
+    let mut m = Matrix3::zeros();
+    let mut r = Vector3::zeros();
+    for (p, d) in points.iter().zip(dirs) {
+        let d = Vector3::from(*d);
+        let len = d.norm();
+        if len == 0.0 {
+            return None;
+        }
+        let d = d / len;
+        let proj = Matrix3::identity() - d * d.transpose();
+        m += proj;
+        r += proj * Vector3::from(*p);
+    }
+    let eigen = m.symmetric_eigen();
+    if eigen.eigenvalues.min() < MIN_LINE_SPREAD {
+        return None;
+    }
+    m.try_inverse().map(|inv| (inv * r).into())
+}
+
+/// Merge the vertices of truncated corners (see the module docs) in place;
+/// returns how many corners were restored. Triangles are visited in order,
+/// so the result does not depend on the number of threads.
+pub fn snap_truncated_corners(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    params: &CreaseRepairParams,
+) -> usize {
+    if !params.enabled {
+        return 0;
+    }
+    let cos_sharp = (180.0 - params.sharp_dihedral_deg).to_radians().cos();
+    let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    // Candidates: triangles of three feature vertices with three sharp
+    // edges each (try_snap checks the rest on the mesh as it is then).
+    let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (i, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            by_edge.entry((x.min(y), x.max(y))).or_default().push(i);
+        }
+    }
+    let p = |v: u32| positions[v as usize];
+    let tn = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
+    let mut degree = vec![0u32; positions.len()];
+    let mut sharp_edges = std::collections::HashSet::new();
+    for (&(x, y), ts) in &by_edge {
+        let sharp = ts.len() != 2 || {
+            let (n, m) = (tn(triangles[ts[0]]), tn(triangles[ts[1]]));
+            let c = dot(n, m) / (dot(n, n) * dot(m, m)).sqrt();
+            !c.is_finite() || c < cos_sharp
+        };
+        if sharp {
+            degree[x as usize] += 1;
+            degree[y as usize] += 1;
+            sharp_edges.insert((x, y));
+        }
+    }
+    let candidates: Vec<[u32; 3]> = triangles
+        .iter()
+        .copied()
+        .filter(|t| {
+            (0..3).all(|k| {
+                let (x, y) = (t[k], t[(k + 1) % 3]);
+                kinds[x as usize] != FeatureKind::Smooth
+                    && degree[x as usize] == 3
+                    && sharp_edges.contains(&(x.min(y), x.max(y)))
+            })
+        })
+        .collect();
+    let mut snapped = 0;
+    for c in candidates {
+        let Some(t) = triangles.iter().position(|&t| t == c) else {
+            continue;
+        };
+        if let Some(new) = try_snap(triangles, positions, kinds, t, cos_sharp, cos_min_angle) {
+            *triangles = new;
+            snapped += 1;
+        }
+    }
+    snapped
+}
+
+/// The mesh with the truncated corner at triangle `t` merged, and the
+/// merged vertex moved and marked as a corner; None when `t` is not one or
+/// the merge is refused.
+fn try_snap(
+    triangles: &[[u32; 3]],
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    t: usize,
+    cos_sharp: f64,
+    cos_min_angle: f64,
+) -> Option<Vec<[u32; 3]>> {
+    let tri = triangles[t];
+    if tri
+        .iter()
+        .any(|&v| kinds[v as usize] == FeatureKind::Smooth)
+    {
+        return None;
+    }
+    let p = |v: u32| positions[v as usize];
+    let tn = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
+    // Triangles around each of the three vertices.
+    let around = |v: u32| -> Vec<usize> {
+        triangles
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.contains(&v))
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let stars: Vec<Vec<usize>> = tri.iter().map(|&v| around(v)).collect();
+    // Sharp neighbours of vertex k of the triangle.
+    let sharp_neighbours = |k: usize| -> Option<Vec<u32>> {
+        let v = tri[k];
+        let mut edges: HashMap<u32, Vec<usize>> = HashMap::new();
+        for &i in &stars[k] {
+            for &o in &triangles[i] {
+                if o != v {
+                    edges.entry(o).or_default().push(i);
+                }
+            }
+        }
+        let mut out = Vec::new();
+        let mut keys: Vec<u32> = edges.keys().copied().collect();
+        keys.sort_unstable();
+        for o in keys {
+            let ts = &edges[&o];
+            if ts.len() != 2 {
+                return None;
+            }
+            let (n, m) = (tn(triangles[ts[0]]), tn(triangles[ts[1]]));
+            let c = dot(n, m) / (dot(n, n) * dot(m, m)).sqrt();
+            if !c.is_finite() || c < cos_sharp {
+                out.push(o);
+            }
+        }
+        Some(out)
+    };
+    let mut outward = Vec::with_capacity(3);
+    for k in 0..3 {
+        let nb = sharp_neighbours(k)?;
+        let others = [tri[(k + 1) % 3], tri[(k + 2) % 3]];
+        if nb.len() != 3 || !others.iter().all(|o| nb.contains(o)) {
+            return None;
+        }
+        let out = nb.into_iter().find(|o| !tri.contains(o))?;
+        outward.push(out);
+    }
+    let corner = closest_to_lines(
+        &tri.map(p),
+        &[0, 1, 2].map(|k| sub(p(tri[k]), p(outward[k]))),
+    )?;
+    let centroid = [0, 1, 2].map(|i| (p(tri[0])[i] + p(tri[1])[i] + p(tri[2])[i]) / 3.0);
+    let longest = (0..3)
+        .map(|k| {
+            let d = sub(p(tri[k]), p(tri[(k + 1) % 3]));
+            dot(d, d).sqrt()
+        })
+        .fold(0.0, f64::max);
+    let off = sub(corner, centroid);
+    if dot(off, off).sqrt() > 2.0 * longest {
+        return None;
+    }
+    // Merge b and c into a at the corner.
+    let a = tri[0];
+    let rename = |v: u32| if tri.contains(&v) { a } else { v };
+    let pos_after = |v: u32| if v == a { corner } else { p(v) };
+    let mut touched: Vec<usize> = stars.iter().flatten().copied().collect();
+    touched.sort_unstable();
+    touched.dedup();
+    let mut out = Vec::with_capacity(triangles.len());
+    let mut changed = Vec::new();
+    for (i, &old) in triangles.iter().enumerate() {
+        if touched.binary_search(&i).is_err() {
+            out.push(old);
+            continue;
+        }
+        let new = old.map(rename);
+        if new[0] == new[1] || new[1] == new[2] || new[0] == new[2] {
+            continue;
+        }
+        let (before, after) = (
+            tn(old),
+            normal(pos_after(new[0]), pos_after(new[1]), pos_after(new[2])),
+        );
+        if dot(before, after) <= 0.0 {
+            return None;
+        }
+        let q_old = smallest_angle_cos(p(old[0]), p(old[1]), p(old[2]));
+        let q_new = smallest_angle_cos(pos_after(new[0]), pos_after(new[1]), pos_after(new[2]));
+        if q_new > cos_min_angle && q_new > q_old {
+            return None;
+        }
+        changed.push(new);
+        out.push(new);
+    }
+    // Every edge at the merged vertex: two triangles, opposite directions.
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in &changed {
+        for k in 0..3 {
+            *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+        }
+    }
+    for t in &out {
+        if changed.contains(t) {
+            continue;
+        }
+        for k in 0..3 {
+            let e = (t[k], t[(k + 1) % 3]);
+            if directed.contains_key(&e) || directed.contains_key(&(e.1, e.0)) {
+                *directed.entry(e).or_default() += 1;
+            }
+        }
+    }
+    for (&(x, y), &n) in &directed {
+        if n != 1 || directed.get(&(y, x)) != Some(&1) {
+            return None;
+        }
+    }
+    positions[a as usize] = corner;
+    kinds[a as usize] = FeatureKind::Corner;
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_meshes::{canonical, cube};
+    use crate::vec3::cross;
+
+    /// The cube with corner 7 at (1, 1, 1) cut off by a triangle between
+    /// three edge vertices `h` from it on the three cube edges.
+    fn truncated_cube(h: f64) -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>, [u32; 3]) {
+        let (mut pos, mut kinds, tris) = cube();
+        // The chamfer vertex on the cube edge from corner 7 to corner k.
+        let mut on_edge: HashMap<u32, u32> = HashMap::new();
+        for k in [3u32, 5, 6] {
+            let d = sub(pos[k as usize], pos[7]);
+            on_edge.insert(k, pos.len() as u32);
+            pos.push([0, 1, 2].map(|i| pos[7][i] + h * d[i]));
+            kinds.push(FeatureKind::Edge);
+        }
+        let mut out = Vec::new();
+        for t in tris {
+            let Some(at) = t.iter().position(|&v| v == 7) else {
+                out.push(t);
+                continue;
+            };
+            // (centre, k, 7) or (centre, 7, k): 7 goes to the vertex on its
+            // edge to k, and the face's gap is closed once, at (centre, k, 7).
+            let mut new = t;
+            let k = if at == 2 { t[1] } else { t[2] };
+            new[at] = on_edge[&k];
+            out.push(new);
+            if at == 2 {
+                // The next triangle of the fan is (centre, 7, k2): find k2.
+                let centre = t[0];
+                let k2 = [3u32, 5, 6]
+                    .into_iter()
+                    .find(|&k2| {
+                        k2 != k
+                            && pos[k2 as usize]
+                                .iter()
+                                .zip(&pos[centre as usize])
+                                .any(|(a, b)| a == b && *a == 1.0)
+                    })
+                    .unwrap();
+                out.push([centre, on_edge[&k], on_edge[&k2]]);
+            }
+        }
+        let mut chamfer = [on_edge[&3], on_edge[&5], on_edge[&6]];
+        let n = cross(
+            sub(pos[chamfer[1] as usize], pos[chamfer[0] as usize]),
+            sub(pos[chamfer[2] as usize], pos[chamfer[0] as usize]),
+        );
+        if dot(n, [1.0, 1.0, 1.0]) < 0.0 {
+            chamfer.swap(1, 2);
+        }
+        out.push(chamfer);
+        (pos, kinds, out, chamfer)
+    }
+
+    #[test]
+    fn a_truncated_corner_becomes_one_corner_vertex() {
+        let (clean_pos, _, clean) = cube();
+        let (mut pos, mut kinds, mut tris, chamfer) = truncated_cube(0.2);
+        assert_eq!(tris.len(), clean.len() + 4);
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params),
+            1
+        );
+        // The first chamfer vertex survives, at the corner, as a corner.
+        let kept = chamfer[0];
+        assert_eq!(kinds[kept as usize], FeatureKind::Corner);
+        for i in 0..3 {
+            assert!((pos[kept as usize][i] - clean_pos[7][i]).abs() < 1e-12);
+        }
+        let renamed: Vec<[u32; 3]> = clean
+            .iter()
+            .map(|t| t.map(|v| if v == 7 { kept } else { v }))
+            .collect();
+        assert_eq!(canonical(&tris), canonical(&renamed));
+    }
+
+    #[test]
+    fn a_clean_cube_has_no_truncated_corner() {
+        let (mut pos, mut kinds, mut tris) = cube();
+        let before = tris.clone();
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params),
+            0
+        );
+        assert_eq!(tris, before);
+    }
+
+    #[test]
+    fn a_smooth_chamfer_is_left_alone() {
+        // The same cut, but with face vertices: a bevel the surface really has.
+        let (mut pos, mut kinds, mut tris, chamfer) = truncated_cube(0.2);
+        for v in chamfer {
+            kinds[v as usize] = FeatureKind::Smooth;
+        }
+        let before = tris.clone();
+        let params = CreaseRepairParams::default();
+        assert_eq!(
+            snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params),
+            0
+        );
+        assert_eq!(tris, before);
+    }
+
+    #[test]
+    fn the_closest_point_to_three_axes_is_the_origin() {
+        let p = closest_to_lines(
+            &[[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, -1.0]],
+            &[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        )
+        .unwrap();
+        assert!(p.iter().all(|x| x.abs() < 1e-12));
+        // Parallel lines meet nowhere.
+        assert!(closest_to_lines(
+            &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            &[[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]],
+        )
+        .is_none());
+    }
+}
