@@ -213,13 +213,30 @@ pub fn flip_spurious_sharp_edges(
     // one that puts one, so an early small gain does not block a larger one
     // (the last level takes flips that only lower the sharp edges at smooth
     // vertices).
+    // Only a sharp edge is ever flipped, and an edge changes sharpness only
+    // when a flip replaces one of its triangles: each level looks at the
+    // edges sharp at the start and those next to (or made by) a flip.
+    let mut initial: Vec<(u32, u32)> = undirected_count
+        .iter()
+        .filter(|&(&(x, y), &n)| {
+            n == 2
+                && match (half.get(&(x, y)), half.get(&(y, x))) {
+                    (Some(&t), Some(&u)) => is_sharp(
+                        tri_normal_early(triangles[t as usize]),
+                        tri_normal_early(triangles[u as usize]),
+                    ),
+                    _ => false,
+                }
+        })
+        .map(|(&e, _)| e)
+        .collect();
+    initial.sort_unstable();
+    let mut ever_touched: Vec<(u32, u32)> = Vec::new();
     for need in (0..=4usize).rev() {
-        let mut candidates: Vec<(u32, u32)> = undirected_count
-            .iter()
-            .filter(|&(_, &n)| n == 2)
-            .map(|(&e, _)| e)
-            .collect();
+        let mut candidates = initial.clone();
+        candidates.extend(&ever_touched);
         candidates.sort_unstable();
+        candidates.dedup();
         for _ in 0..params.max_sweeps {
             let mut touched: Vec<(u32, u32)> = Vec::new();
             for &(a, c) in &candidates {
@@ -333,7 +350,9 @@ pub fn flip_spurious_sharp_edges(
                 flips += 1;
                 for (x, y) in [(a, b), (b, c), (c, d), (d, a)] {
                     touched.push((x.min(y), x.max(y)));
+                    ever_touched.push((x.min(y), x.max(y)));
                 }
+                ever_touched.push((b.min(d), b.max(d)));
             }
             if touched.is_empty() {
                 break;
@@ -485,9 +504,41 @@ pub fn collapse_spurious_vertices(
         cos_sharp: (180.0 - params.sharp_dihedral_deg).to_radians().cos(),
     };
     let p = |v: u32| positions[v as usize];
+    // A quick superset of the vertices with a sharp edge (two triangles
+    // around it far apart, or an edge without one triangle each way), so
+    // that the exact degree is only computed for those; a collapse marks
+    // its ring.
+    let tri_normals: Vec<V> = m.triangles.iter().map(|&t| m.normal(t)).collect();
+    let mut maybe_sharp: Vec<bool> = (0..positions.len())
+        .map(|v| {
+            let ids = &m.around[v];
+            let far = ids.iter().enumerate().any(|(i, &x)| {
+                ids[i + 1..].iter().any(|&y| {
+                    cos_between(tri_normals[x as usize], tri_normals[y as usize])
+                        .is_none_or(|c| c < m.cos_sharp)
+                })
+            });
+            let mut ends: Vec<(u32, i32)> = Vec::with_capacity(2 * ids.len());
+            for &id in ids {
+                let t = m.triangles[id as usize];
+                let k = t.iter().position(|&x| x == v as u32).expect("in its star");
+                ends.push((t[(k + 1) % 3], 1));
+                ends.push((t[(k + 2) % 3], -1));
+            }
+            ends.sort_unstable();
+            let paired = ends.len() % 2 == 0
+                && ends
+                    .chunks(2)
+                    .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
+            far || !paired
+        })
+        .collect();
     let mut collapsed = 0;
     for s in 0..positions.len() as u32 {
         if kinds[s as usize] != FeatureKind::Smooth || m.around[s as usize].is_empty() {
+            continue;
+        }
+        if !maybe_sharp[s as usize] {
             continue;
         }
         let (deg_s, _) = m.degree(s, None);
@@ -572,6 +623,9 @@ pub fn collapse_spurious_vertices(
             m.around[s as usize].clear();
             m.around[n as usize].sort_unstable();
             m.around[n as usize].dedup();
+            for &v in &ring {
+                maybe_sharp[v as usize] = true;
+            }
             collapsed += 1;
         }
     }
