@@ -15,6 +15,7 @@
 //! point lies within two of the triangle's longest edges of its centroid.
 
 use crate::crease_repair::CreaseRepairParams;
+use crate::flip::min_angle_cos;
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
 use nalgebra::{Matrix3, Vector3};
@@ -23,19 +24,6 @@ use std::collections::HashMap;
 /// Smallest eigenvalue of the least-squares system below which the three
 /// chains are too close to parallel to meet at a point.
 const MIN_LINE_SPREAD: f64 = 0.1;
-
-fn smallest_angle_cos(p: V, q: V, r: V) -> f64 {
-    let cos_at = |p: V, q: V, r: V| {
-        let (u, w) = (sub(q, p), sub(r, p));
-        let n = (dot(u, u) * dot(w, w)).sqrt();
-        if n > 0.0 {
-            dot(u, w) / n
-        } else {
-            1.0
-        }
-    };
-    cos_at(p, q, r).max(cos_at(q, r, p)).max(cos_at(r, p, q))
-}
 
 /// The point closest, in least squares, to the lines through `points[i]`
 /// with directions `dirs[i]`; None when the lines are nearly parallel.
@@ -231,8 +219,8 @@ fn try_snap(
         if dot(before, after) <= 0.0 {
             return None;
         }
-        let q_old = smallest_angle_cos(p(old[0]), p(old[1]), p(old[2]));
-        let q_new = smallest_angle_cos(pos_after(new[0]), pos_after(new[1]), pos_after(new[2]));
+        let q_old = min_angle_cos(p(old[0]), p(old[1]), p(old[2]));
+        let q_new = min_angle_cos(pos_after(new[0]), pos_after(new[1]), pos_after(new[2]));
         if q_new > cos_min_angle && q_new > q_old {
             return None;
         }
@@ -348,32 +336,31 @@ mod tests {
         assert_eq!(canonical(&tris), canonical(&renamed));
     }
 
-    #[test]
-    fn a_clean_cube_has_no_truncated_corner() {
-        let (mut pos, mut kinds, mut tris) = cube();
-        let before = tris.clone();
+    /// Runs the snap and checks that it changed nothing.
+    fn assert_untouched(mut pos: Vec<V>, mut kinds: Vec<FeatureKind>, mut tris: Vec<[u32; 3]>) {
+        let before = (pos.clone(), kinds.clone(), tris.clone());
         let params = CreaseRepairParams::default();
         assert_eq!(
             snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params),
             0
         );
-        assert_eq!(tris, before);
+        assert_eq!((pos, kinds, tris), before);
+    }
+
+    #[test]
+    fn a_clean_cube_has_no_truncated_corner() {
+        let (pos, kinds, tris) = cube();
+        assert_untouched(pos, kinds, tris);
     }
 
     #[test]
     fn a_smooth_chamfer_is_left_alone() {
         // The same cut, but with face vertices: a bevel the surface really has.
-        let (mut pos, mut kinds, mut tris, chamfer) = truncated_cube(0.2);
+        let (pos, mut kinds, tris, chamfer) = truncated_cube(0.2);
         for v in chamfer {
             kinds[v as usize] = FeatureKind::Smooth;
         }
-        let before = tris.clone();
-        let params = CreaseRepairParams::default();
-        assert_eq!(
-            snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params),
-            0
-        );
-        assert_eq!(tris, before);
+        assert_untouched(pos, kinds, tris);
     }
 
     #[test]

@@ -45,10 +45,10 @@
 //! went from 17 to 86 degrees; with a 30 degree guard three anisotropic
 //! Flange volumes kept 2 to 3 degree errors the repair removes at 60.
 
+use crate::flip::{apex, cos_between, min_angle_cos, EdgeIndex};
 use crate::mesh::FeatureKind;
-use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
+use crate::vec3::{add, triangle_normal as normal, V3 as V};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 
 /// The dihedral angle, in degrees, under which a mesh edge is sharp: the
 /// sharp-edge degree test's 140 degrees (section 13.3).
@@ -86,26 +86,6 @@ impl Default for CreaseRepairParams {
             max_sweeps: 8,
         }
     }
-}
-
-/// The cosine of a triangle's smallest angle (1 when degenerate).
-fn smallest_angle_cos(p: V, q: V, r: V) -> f64 {
-    let cos_at = |p: V, q: V, r: V| {
-        let (u, w) = (sub(q, p), sub(r, p));
-        let n = (dot(u, u) * dot(w, w)).sqrt();
-        if n > 0.0 {
-            dot(u, w) / n
-        } else {
-            1.0
-        }
-    };
-    cos_at(p, q, r).max(cos_at(q, r, p)).max(cos_at(r, p, q))
-}
-
-/// Cosine of the angle between two vectors; None when one is zero.
-fn cos_between(u: V, w: V) -> Option<f64> {
-    let n = (dot(u, u) * dot(w, w)).sqrt();
-    (n > 0.0).then(|| dot(u, w) / n)
 }
 
 /// The surface normals known at the vertices: how far the triangles stray
@@ -161,24 +141,16 @@ pub fn flip_spurious_sharp_edges(
     // Normals more than this far apart make a sharp edge.
     let cos_sharp = (180.0 - params.sharp_dihedral_deg).to_radians().cos();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
-    let mut half: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
-    let mut undirected_count: HashMap<(u32, u32), u32> = HashMap::new();
-    for (t, tri) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            half.insert((a, b), t as u32);
-            *undirected_count.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
+    let mut index = EdgeIndex::new(triangles);
     let p = |v: u32| positions[v as usize];
     let tri_normal_early = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
     let is_sharp = |n: V, m: V| cos_between(n, m).is_none_or(|c| c < cos_sharp);
     // Sharp degree of each vertex, as the degree test counts it (an edge
     // without exactly two triangles counts as sharp).
     let mut degree = vec![0u32; positions.len()];
-    for (&(x, y), &count) in &undirected_count {
+    for (&(x, y), &count) in &index.count {
         let sharp = count != 2
-            || match (half.get(&(x, y)), half.get(&(y, x))) {
+            || match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
                 (Some(&t), Some(&u)) => is_sharp(
                     tri_normal_early(triangles[t as usize]),
                     tri_normal_early(triangles[u as usize]),
@@ -203,11 +175,6 @@ pub fn flip_spurious_sharp_edges(
     let spurious = |x: u32, y: u32, n: V, m: V| {
         (smooth(x) || smooth(y)) && cos_between(n, m).is_some_and(|c| c < cos_sharp)
     };
-    let apex = |tri: [u32; 3], a: u32, b: u32| {
-        tri.into_iter()
-            .find(|&v| v != a && v != b)
-            .expect("a triangle has three distinct vertices")
-    };
     let mut flips = 0;
     // Largest gains first: a flip that puts four vertices in place before
     // one that puts one, so an early small gain does not block a larger one
@@ -216,11 +183,12 @@ pub fn flip_spurious_sharp_edges(
     // Only a sharp edge is ever flipped, and an edge changes sharpness only
     // when a flip replaces one of its triangles: each level looks at the
     // edges sharp at the start and those next to (or made by) a flip.
-    let mut initial: Vec<(u32, u32)> = undirected_count
+    let mut initial: Vec<(u32, u32)> = index
+        .count
         .iter()
         .filter(|&(&(x, y), &n)| {
             n == 2
-                && match (half.get(&(x, y)), half.get(&(y, x))) {
+                && match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
                     (Some(&t), Some(&u)) => is_sharp(
                         tri_normal_early(triangles[t as usize]),
                         tri_normal_early(triangles[u as usize]),
@@ -240,10 +208,11 @@ pub fn flip_spurious_sharp_edges(
         for _ in 0..params.max_sweeps {
             let mut touched: Vec<(u32, u32)> = Vec::new();
             for &(a, c) in &candidates {
-                let (Some(&t1), Some(&t2)) = (half.get(&(a, c)), half.get(&(c, a))) else {
+                let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a)))
+                else {
                     continue;
                 };
-                if undirected_count.get(&(a, c)) != Some(&2) {
+                if index.count.get(&(a, c)) != Some(&2) {
                     continue;
                 }
                 let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
@@ -253,7 +222,7 @@ pub fn flip_spurious_sharp_edges(
                 }
                 let b = apex(tri1, a, c);
                 let d = apex(tri2, a, c);
-                if b == d || undirected_count.contains_key(&(b.min(d), b.max(d))) {
+                if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
                     continue;
                 }
                 // Old pair (a, c, b), (c, a, d); new pair (b, a, d), (d, c, b).
@@ -266,9 +235,9 @@ pub fn flip_spurious_sharp_edges(
                     continue;
                 }
                 let old_quality =
-                    smallest_angle_cos(p(a), p(c), p(b)).max(smallest_angle_cos(p(c), p(a), p(d)));
+                    min_angle_cos(p(a), p(c), p(b)).max(min_angle_cos(p(c), p(a), p(d)));
                 let new_quality =
-                    smallest_angle_cos(p(b), p(a), p(d)).max(smallest_angle_cos(p(d), p(c), p(b)));
+                    min_angle_cos(p(b), p(a), p(d)).max(min_angle_cos(p(d), p(c), p(b)));
                 if new_quality > cos_min_angle && new_quality > old_quality {
                     continue;
                 }
@@ -303,7 +272,7 @@ pub fn flip_spurious_sharp_edges(
                 }
                 let mut blocked = false;
                 for ((x, y), old, new) in outer {
-                    let Some(&across) = half.get(&(y, x)) else {
+                    let Some(&across) = index.half.get(&(y, x)) else {
                         blocked = true;
                         break;
                     };
@@ -336,23 +305,11 @@ pub fn flip_spurious_sharp_edges(
                 for i in 0..4 {
                     degree[quad[i] as usize] = new_degree[i].max(0) as u32;
                 }
-                triangles[t1 as usize] = new1;
-                triangles[t2 as usize] = new2;
-                half.remove(&(a, c));
-                half.remove(&(c, a));
-                for (t, tri) in [(t1, new1), (t2, new2)] {
-                    for k in 0..3 {
-                        half.insert((tri[k], tri[(k + 1) % 3]), t);
-                    }
-                }
-                undirected_count.remove(&(a.min(c), a.max(c)));
-                undirected_count.insert((b.min(d), b.max(d)), 2);
-                flips += 1;
-                for (x, y) in [(a, b), (b, c), (c, d), (d, a)] {
-                    touched.push((x.min(y), x.max(y)));
-                    ever_touched.push((x.min(y), x.max(y)));
-                }
+                let outer = index.flip(triangles, (t1, t2), [a, b, c, d]);
+                touched.extend(outer);
+                ever_touched.extend(outer);
                 ever_touched.push((b.min(d), b.max(d)));
+                flips += 1;
             }
             if touched.is_empty() {
                 break;
@@ -570,8 +527,8 @@ pub fn collapse_spurious_vertices(
                 let new = t.map(|x| if x == s { n } else { x });
                 let (before, after) = (m.normal(t), m.normal(new));
                 let turned = cos_between(before, after).is_none_or(|c| c <= 0.0);
-                let q_old = smallest_angle_cos(p(t[0]), p(t[1]), p(t[2]));
-                let q_new = smallest_angle_cos(p(new[0]), p(new[1]), p(new[2]));
+                let q_old = min_angle_cos(p(t[0]), p(t[1]), p(t[2]));
+                let q_new = min_angle_cos(p(new[0]), p(new[1]), p(new[2]));
                 if turned || (q_new > cos_min_angle && q_new > q_old) {
                     ok = false;
                     break;
@@ -640,7 +597,8 @@ pub fn collapse_spurious_vertices(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_meshes::{canonical, cube};
+    use crate::test_meshes::{canonical, cube, edge_triangles};
+    use crate::vec3::{dot, sub};
 
     #[test]
     fn the_cube_faces_point_outwards() {
@@ -652,32 +610,26 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_clean_mesh_is_left_alone() {
-        let (pos, kinds, mut tris) = cube();
+    /// Neither repair changes anything.
+    fn assert_untouched(pos: &[V], kinds: &[FeatureKind], mut tris: Vec<[u32; 3]>) {
         let before = tris.clone();
         let params = CreaseRepairParams::default();
+        let planes = TangentPlanes::new(&[], pos);
         assert_eq!(
-            flip_spurious_sharp_edges(
-                &mut tris,
-                &pos,
-                &kinds,
-                TangentPlanes::new(&[], &pos),
-                &params
-            ),
+            flip_spurious_sharp_edges(&mut tris, pos, kinds, planes, &params),
             0
         );
         assert_eq!(
-            collapse_spurious_vertices(
-                &mut tris,
-                &pos,
-                &kinds,
-                TangentPlanes::new(&[], &pos),
-                &params
-            ),
+            collapse_spurious_vertices(&mut tris, pos, kinds, planes, &params),
             0
         );
         assert_eq!(tris, before);
+    }
+
+    #[test]
+    fn a_clean_mesh_is_left_alone() {
+        let (pos, kinds, tris) = cube();
+        assert_untouched(&pos, &kinds, tris);
     }
 
     #[test]
@@ -686,11 +638,7 @@ mod tests {
         let clean = canonical(&tris);
         // Cube edge 0-1 between the faces y = 0 and z = 0: replace it by the
         // diagonal between the two face centres, which crosses the edge.
-        let holds = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
-        let t1 = tris.iter().position(|t| holds(t, 0, 1)).unwrap();
-        let t2 = tris.iter().position(|t| holds(t, 1, 0)).unwrap();
-        let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != 0 && v != 1).unwrap();
-        let (b, d) = (apex(tris[t1]), apex(tris[t2]));
+        let (t1, t2, b, d) = edge_triangles(&tris, 0, 1);
         tris[t1] = [b, 0, d];
         tris[t2] = [d, 1, b];
         let params = CreaseRepairParams::default();
@@ -762,37 +710,11 @@ mod tests {
         let m = pos.len() as u32;
         pos.push([0.5, 0.0, 0.0]);
         kinds.push(FeatureKind::Smooth);
-        let holds = |t: &[u32; 3], a: u32, b: u32| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
-        let t1 = tris.iter().position(|t| holds(t, 0, 1)).unwrap();
-        let t2 = tris.iter().position(|t| holds(t, 1, 0)).unwrap();
-        let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != 0 && v != 1).unwrap();
-        let (b, d) = (apex(tris[t1]), apex(tris[t2]));
+        let (t1, t2, b, d) = edge_triangles(&tris, 0, 1);
         tris[t1] = [0, m, b];
         tris.push([m, 1, b]);
         tris[t2] = [1, m, d];
         tris.push([m, 0, d]);
-        let before = tris.clone();
-        let params = CreaseRepairParams::default();
-        assert_eq!(
-            flip_spurious_sharp_edges(
-                &mut tris,
-                &pos,
-                &kinds,
-                TangentPlanes::new(&[], &pos),
-                &params
-            ),
-            0
-        );
-        assert_eq!(
-            collapse_spurious_vertices(
-                &mut tris,
-                &pos,
-                &kinds,
-                TangentPlanes::new(&[], &pos),
-                &params
-            ),
-            0
-        );
-        assert_eq!(tris, before);
+        assert_untouched(&pos, &kinds, tris);
     }
 }

@@ -56,14 +56,14 @@ impl Default for FlipParams {
 }
 
 /// Cosine of the angle at `p` in triangle (p, q, r); None when degenerate.
-fn cos_at(p: V, q: V, r: V) -> Option<f64> {
+pub(crate) fn cos_at(p: V, q: V, r: V) -> Option<f64> {
     let (u, w) = (sub(q, p), sub(r, p));
     let n = (dot(u, u) * dot(w, w)).sqrt();
     (n > 0.0).then(|| dot(u, w) / n)
 }
 
-/// Cosine of the largest angle of a triangle (1 when degenerate: worst).
-fn min_angle_cos(p: V, q: V, r: V) -> f64 {
+/// Cosine of the smallest angle of a triangle (1 when degenerate: worst).
+pub(crate) fn min_angle_cos(p: V, q: V, r: V) -> f64 {
     // The smallest angle has the largest cosine.
     [cos_at(p, q, r), cos_at(q, r, p), cos_at(r, p, q)]
         .into_iter()
@@ -72,9 +72,62 @@ fn min_angle_cos(p: V, q: V, r: V) -> f64 {
 }
 
 /// Cosine of the angle between two vectors; None when one is zero.
-fn cos_between(u: V, w: V) -> Option<f64> {
+pub(crate) fn cos_between(u: V, w: V) -> Option<f64> {
     let n = (dot(u, u) * dot(w, w)).sqrt();
     (n > 0.0).then(|| dot(u, w) / n)
+}
+
+/// The vertex of `tri` that is not `a` or `b`.
+pub(crate) fn apex(tri: [u32; 3], a: u32, b: u32) -> u32 {
+    tri.into_iter()
+        .find(|&v| v != a && v != b)
+        .expect("a triangle has three distinct vertices")
+}
+
+/// The triangle holding each directed edge, and how many triangles hold
+/// each undirected edge (keyed by (smaller, larger) vertex id).
+pub(crate) struct EdgeIndex {
+    pub half: HashMap<(u32, u32), u32>,
+    pub count: HashMap<(u32, u32), u32>,
+}
+
+impl EdgeIndex {
+    pub fn new(triangles: &[[u32; 3]]) -> Self {
+        let mut half = HashMap::with_capacity(triangles.len() * 3);
+        let mut count: HashMap<(u32, u32), u32> = HashMap::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                half.insert((a, b), t as u32);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        Self { half, count }
+    }
+
+    /// Replace triangles `t1` = (a, c, b) and `t2` = (c, a, d) by (b, a, d)
+    /// and (d, c, b); returns the four outer edges, undirected.
+    pub fn flip(
+        &mut self,
+        triangles: &mut [[u32; 3]],
+        (t1, t2): (u32, u32),
+        [a, b, c, d]: [u32; 4],
+    ) -> [(u32, u32); 4] {
+        let new1 = [b, a, d];
+        let new2 = [d, c, b];
+        triangles[t1 as usize] = new1;
+        triangles[t2 as usize] = new2;
+        self.half.remove(&(a, c));
+        self.half.remove(&(c, a));
+        for (t, tri) in [(t1, new1), (t2, new2)] {
+            for k in 0..3 {
+                self.half.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
+        }
+        self.count.remove(&(a.min(c), a.max(c)));
+        self.count.insert((b.min(d), b.max(d)), 2);
+        [(a, b), (b, c), (c, d), (d, a)].map(|(x, y)| (x.min(y), x.max(y)))
+    }
 }
 
 /// Flip bad edges of the oriented triangle mesh in place; returns how many
@@ -85,24 +138,10 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
     }
     let cos_cap = params.cap_angle_deg.to_radians().cos();
     let cos_fold = params.fold_angle_deg.to_radians().cos();
-    // Directed edge (a -> b) -> the triangle holding it.
-    let mut half: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
-    let mut undirected_count: HashMap<(u32, u32), u32> = HashMap::new();
-    for (t, tri) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            half.insert((a, b), t as u32);
-            *undirected_count.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
+    let mut index = EdgeIndex::new(triangles);
     let p = |v: u32| positions[v as usize];
-    // The vertex of `tri` that is not `a` or `b`.
-    let apex = |tri: [u32; 3], a: u32, b: u32| {
-        tri.into_iter()
-            .find(|&v| v != a && v != b)
-            .expect("a triangle has three distinct vertices")
-    };
-    let mut candidates: Vec<(u32, u32)> = undirected_count
+    let mut candidates: Vec<(u32, u32)> = index
+        .count
         .iter()
         .filter(|&(_, &n)| n == 2)
         .map(|(&e, _)| e)
@@ -114,16 +153,16 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
         for &(a, c) in &candidates {
             // t1 holds a -> c, t2 holds c -> a: a consistently oriented
             // manifold edge. Anything else is left alone.
-            let (Some(&t1), Some(&t2)) = (half.get(&(a, c)), half.get(&(c, a))) else {
+            let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a))) else {
                 continue;
             };
-            if undirected_count.get(&(a, c)) != Some(&2) {
+            if index.count.get(&(a, c)) != Some(&2) {
                 continue;
             }
             let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
             let b = apex(tri1, a, c);
             let d = apex(tri2, a, c);
-            if b == d || undirected_count.contains_key(&(b.min(d), b.max(d))) {
+            if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
                 continue;
             }
             let (pa, pb, pc, pd) = (p(a), p(b), p(c), p(d));
@@ -151,23 +190,8 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
             if !(fold || new_quality < old_quality) {
                 continue;
             }
-            let new1 = [b, a, d];
-            let new2 = [d, c, b];
-            triangles[t1 as usize] = new1;
-            triangles[t2 as usize] = new2;
-            half.remove(&(a, c));
-            half.remove(&(c, a));
-            for (t, tri) in [(t1, new1), (t2, new2)] {
-                for k in 0..3 {
-                    half.insert((tri[k], tri[(k + 1) % 3]), t);
-                }
-            }
-            undirected_count.remove(&(a.min(c), a.max(c)));
-            undirected_count.insert((b.min(d), b.max(d)), 2);
+            touched.extend(index.flip(triangles, (t1, t2), [a, b, c, d]));
             flips += 1;
-            for (x, y) in [(a, b), (b, c), (c, d), (d, a)] {
-                touched.push((x.min(y), x.max(y)));
-            }
         }
         if touched.is_empty() {
             break;

@@ -51,3 +51,13 @@ pub fn canonical(tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
     out.sort_unstable();
     out
 }
+
+/// The triangles holding the directed edges a -> b and b -> a, and their
+/// third vertices.
+pub fn edge_triangles(tris: &[[u32; 3]], a: u32, b: u32) -> (usize, usize, u32, u32) {
+    let holds = |t: &[u32; 3], x: u32, y: u32| (0..3).any(|k| t[k] == x && t[(k + 1) % 3] == y);
+    let t1 = tris.iter().position(|t| holds(t, a, b)).unwrap();
+    let t2 = tris.iter().position(|t| holds(t, b, a)).unwrap();
+    let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != a && v != b).unwrap();
+    (t1, t2, apex(tris[t1]), apex(tris[t2]))
+}
