@@ -717,4 +717,76 @@ mod tests {
         tris.push([m, 0, d]);
         assert_untouched(&pos, &kinds, tris);
     }
+
+    /// Random damage (face vertices pushed off their faces, every vertex
+    /// jittered, random diagonals) never makes the repairs break the mesh:
+    /// it stays closed and consistently oriented, and the repairs never put
+    /// more vertices out of place than they found.
+    #[test]
+    fn repairs_keep_a_damaged_mesh_closed_and_oriented() {
+        use crate::corner_snap::snap_truncated_corners;
+        use crate::test_meshes::{closed_and_oriented, grid_cube};
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let out_of_place = |pos: &[V], kinds: &[FeatureKind], tris: &[[u32; 3]]| {
+            let m = Collapser {
+                triangles: tris.to_vec(),
+                around: {
+                    let mut a = vec![Vec::new(); pos.len()];
+                    for (t, tri) in tris.iter().enumerate() {
+                        for &v in tri {
+                            a[v as usize].push(t as u32);
+                        }
+                    }
+                    a
+                },
+                positions: pos,
+                kinds,
+                cos_sharp: (180.0 - SHARP_DIHEDRAL_DEG).to_radians().cos(),
+            };
+            (0..pos.len() as u32)
+                .filter(|&v| {
+                    !m.around[v as usize].is_empty() && m.irregular(v, m.degree(v, None).0)
+                })
+                .count()
+        };
+        let params = CreaseRepairParams::default();
+        let mut repaired = 0;
+        for _ in 0..40 {
+            let (mut pos, mut kinds, mut tris) = grid_cube(4, || next() < 0.5);
+            for (v, p) in pos.iter_mut().enumerate() {
+                for x in p.iter_mut() {
+                    *x += 0.02 * (next() - 0.5);
+                }
+                if kinds[v] == FeatureKind::Smooth && next() < 0.15 {
+                    let push = 0.3 * (next() - 0.3);
+                    for x in p.iter_mut() {
+                        *x += push
+                            * (*x - 0.5).signum()
+                            * f64::from(u8::from((*x - 0.5).abs() > 0.45));
+                    }
+                }
+            }
+            assert!(closed_and_oriented(&tris));
+            let before = out_of_place(&pos, &kinds, &tris);
+            let (flips, collapses) = repair_sharp_graph(
+                &mut tris,
+                &pos,
+                &kinds,
+                TangentPlanes::new(&[], &pos),
+                &params,
+            );
+            let snaps = snap_truncated_corners(&mut tris, &mut pos, &mut kinds, &params);
+            repaired += flips + collapses + snaps;
+            assert!(closed_and_oriented(&tris));
+            assert!(out_of_place(&pos, &kinds, &tris) <= before);
+        }
+        // The damage is real: the repairs had work to do.
+        assert!(repaired > 0);
+    }
 }

@@ -61,3 +61,84 @@ pub fn edge_triangles(tris: &[[u32; 3]], a: u32, b: u32) -> (usize, usize, u32, 
     let apex = |t: [u32; 3]| t.into_iter().find(|&v| v != a && v != b).unwrap();
     (t1, t2, apex(tris[t1]), apex(tris[t2]))
 }
+
+/// A unit cube whose faces are `n` x `n` grids, each square split along a
+/// diagonal chosen by `pick` (called once per square); vertices shared
+/// between faces. Corners are corner vertices, the other vertices on cube
+/// edges edge vertices, the rest smooth.
+pub fn grid_cube(
+    n: u32,
+    mut pick: impl FnMut() -> bool,
+) -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>) {
+    use std::collections::HashMap;
+    let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
+    let mut pos = Vec::new();
+    let mut kinds = Vec::new();
+    let mut id = |c: [u32; 3], pos: &mut Vec<V>, kinds: &mut Vec<FeatureKind>| {
+        *ids.entry(c).or_insert_with(|| {
+            pos.push(c.map(|x| x as f64 / n as f64));
+            let on_side = c.iter().filter(|&&x| x == 0 || x == n).count();
+            kinds.push(match on_side {
+                3 => FeatureKind::Corner,
+                2 => FeatureKind::Edge,
+                _ => FeatureKind::Smooth,
+            });
+            pos.len() as u32 - 1
+        })
+    };
+    let mut tris = Vec::new();
+    for axis in 0..3 {
+        for side in [0, n] {
+            let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+            for i in 0..n {
+                for j in 0..n {
+                    let corner = |di: u32, dj: u32| {
+                        let mut c = [0; 3];
+                        c[axis] = side;
+                        c[u] = i + di;
+                        c[w] = j + dj;
+                        c
+                    };
+                    let q = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)]
+                        .map(|c| id(c, &mut pos, &mut kinds));
+                    let pair = if pick() {
+                        [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+                    } else {
+                        [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]
+                    };
+                    for mut t in pair {
+                        let nrm = cross(
+                            sub(pos[t[1] as usize], pos[t[0] as usize]),
+                            sub(pos[t[2] as usize], pos[t[0] as usize]),
+                        );
+                        let out = if side == 0 { -1.0 } else { 1.0 };
+                        if nrm[axis] * out < 0.0 {
+                            t.swap(1, 2);
+                        }
+                        tris.push(t);
+                    }
+                }
+            }
+        }
+    }
+    (pos, kinds, tris)
+}
+
+/// True when every directed edge is held by one triangle and its reverse
+/// by another (closed, manifold at edges, consistently oriented), and no
+/// triangle repeats a vertex.
+pub fn closed_and_oriented(tris: &[[u32; 3]]) -> bool {
+    use std::collections::HashMap;
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in tris {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            return false;
+        }
+        for k in 0..3 {
+            *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+        }
+    }
+    directed
+        .iter()
+        .all(|(&(a, b), &n)| n == 1 && directed.get(&(b, a)) == Some(&1))
+}
