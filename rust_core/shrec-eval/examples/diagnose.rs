@@ -147,14 +147,7 @@ fn main() {
         for (a, &cube) in scan.active.iter().enumerate() {
             let cc = grid.cube_coords(cube);
             if (0..3).all(|i| (cc[i] as i64 - c[i]).abs() <= r) {
-                let first = tr.dual.first_vertex[a];
-                let end = tr
-                    .dual
-                    .first_vertex
-                    .get(a + 1)
-                    .copied()
-                    .unwrap_or(tr.dual.num_vertices() as u32);
-                for v in first..end {
+                for v in tr.dual.vertices_of(a) {
                     println!("  near: {}", describe(v));
                     if args.iter().any(|x| x == "why") {
                         explain(v);

@@ -63,13 +63,7 @@ pub fn unmerged_positions(
     (0..dual.num_vertices())
         .map(|v| {
             let a = dual.vertex_cube[v] as usize;
-            let several = dual
-                .first_vertex
-                .get(a + 1)
-                .copied()
-                .unwrap_or(dual.num_vertices() as u32)
-                - dual.first_vertex[a]
-                > 1;
+            let several = dual.vertices_of(a).len() > 1;
             if several {
                 return own_centroids[v];
             }

@@ -14,8 +14,8 @@
 //! [`crate::crease_repair::CreaseRepairParams::min_angle_deg`], and the
 //! point lies within two of the triangle's longest edges of its centroid.
 
-use crate::crease_repair::CreaseRepairParams;
-use crate::flip::min_angle_cos;
+use crate::crease_repair::{is_sharp, sharp_graph, CreaseRepairParams};
+use crate::flip::{min_angle_cos, EdgeIndex};
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
 use nalgebra::{Matrix3, Vector3};
@@ -60,33 +60,12 @@ pub fn snap_truncated_corners(
     if !params.enabled {
         return 0;
     }
-    let cos_sharp = (180.0 - params.sharp_dihedral_deg).to_radians().cos();
+    let cos_sharp = params.cos_sharp();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
     // Candidates: triangles of three feature vertices with three sharp
     // edges each (try_snap checks the rest on the mesh as it is then).
-    let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
-    for (i, t) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (x, y) = (t[k], t[(k + 1) % 3]);
-            by_edge.entry((x.min(y), x.max(y))).or_default().push(i);
-        }
-    }
-    let p = |v: u32| positions[v as usize];
-    let tn = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
-    let mut degree = vec![0u32; positions.len()];
-    let mut sharp_edges = std::collections::HashSet::new();
-    for (&(x, y), ts) in &by_edge {
-        let sharp = ts.len() != 2 || {
-            let (n, m) = (tn(triangles[ts[0]]), tn(triangles[ts[1]]));
-            let c = dot(n, m) / (dot(n, n) * dot(m, m)).sqrt();
-            !c.is_finite() || c < cos_sharp
-        };
-        if sharp {
-            degree[x as usize] += 1;
-            degree[y as usize] += 1;
-            sharp_edges.insert((x, y));
-        }
-    }
+    let index = EdgeIndex::new(triangles);
+    let (degree, sharp_edges) = sharp_graph(&index, triangles, positions, cos_sharp);
     let candidates: Vec<[u32; 3]> = triangles
         .iter()
         .copied()
@@ -95,7 +74,7 @@ pub fn snap_truncated_corners(
                 let (x, y) = (t[k], t[(k + 1) % 3]);
                 kinds[x as usize] != FeatureKind::Smooth
                     && degree[x as usize] == 3
-                    && sharp_edges.contains(&(x.min(y), x.max(y)))
+                    && sharp_edges.binary_search(&(x.min(y), x.max(y))).is_ok()
             })
         })
         .collect();
@@ -161,9 +140,7 @@ fn try_snap(
             if ts.len() != 2 {
                 return None;
             }
-            let (n, m) = (tn(triangles[ts[0]]), tn(triangles[ts[1]]));
-            let c = dot(n, m) / (dot(n, n) * dot(m, m)).sqrt();
-            if !c.is_finite() || c < cos_sharp {
+            if is_sharp(tn(triangles[ts[0]]), tn(triangles[ts[1]]), cos_sharp) {
                 out.push(o);
             }
         }
@@ -227,20 +204,14 @@ fn try_snap(
         changed.push(new);
         out.push(new);
     }
-    // Every edge at the merged vertex: two triangles, opposite directions.
+    // Every edge at the merged vertex: one triangle each way. Only changed
+    // triangles hold it (the others never held a, b or c), and every other
+    // edge keeps its triangles (a vanishing triangle has two of a, b, c).
     let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
     for t in &changed {
         for k in 0..3 {
-            *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
-        }
-    }
-    for t in &out {
-        if changed.contains(t) {
-            continue;
-        }
-        for k in 0..3 {
             let e = (t[k], t[(k + 1) % 3]);
-            if directed.contains_key(&e) || directed.contains_key(&(e.1, e.0)) {
+            if e.0 == a || e.1 == a {
                 *directed.entry(e).or_default() += 1;
             }
         }

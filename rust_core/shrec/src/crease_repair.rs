@@ -88,6 +88,63 @@ impl Default for CreaseRepairParams {
     }
 }
 
+impl CreaseRepairParams {
+    /// The cosine under which two triangle normals make a sharp edge.
+    pub(crate) fn cos_sharp(&self) -> f64 {
+        (180.0 - self.sharp_dihedral_deg).to_radians().cos()
+    }
+}
+
+/// True when triangles with normals `n` and `m` meet at a sharp edge (a
+/// degenerate triangle counts as sharp, as in the degree test).
+pub(crate) fn is_sharp(n: V, m: V, cos_sharp: f64) -> bool {
+    cos_between(n, m).is_none_or(|c| c < cos_sharp)
+}
+
+/// A vertex out of place in the sharp-edge graph: an edge vertex not on one
+/// chain, a smooth vertex at the end of one or at a branch.
+pub(crate) fn out_of_place(kind: FeatureKind, sharp_degree: u32) -> bool {
+    match kind {
+        FeatureKind::Smooth => sharp_degree != 0 && sharp_degree != 2,
+        FeatureKind::Edge => sharp_degree != 2,
+        FeatureKind::Corner => false,
+    }
+}
+
+/// The sharp degree of every vertex as the degree test counts it (an edge
+/// without one triangle each way counts as sharp), and the sharp edges with
+/// one triangle each way, sorted.
+pub(crate) fn sharp_graph(
+    index: &EdgeIndex,
+    triangles: &[[u32; 3]],
+    positions: &[V],
+    cos_sharp: f64,
+) -> (Vec<u32>, Vec<(u32, u32)>) {
+    let p = |v: u32| positions[v as usize];
+    let tri_normal = |t: u32| {
+        let t = triangles[t as usize];
+        normal(p(t[0]), p(t[1]), p(t[2]))
+    };
+    let mut degree = vec![0u32; positions.len()];
+    let mut edges = Vec::new();
+    for (&(x, y), &count) in &index.count {
+        let pair = match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
+            (Some(&t), Some(&u)) if count == 2 => Some((t, u)),
+            _ => None,
+        };
+        let sharp = pair.is_none_or(|(t, u)| is_sharp(tri_normal(t), tri_normal(u), cos_sharp));
+        if sharp {
+            degree[x as usize] += 1;
+            degree[y as usize] += 1;
+            if pair.is_some() {
+                edges.push((x, y));
+            }
+        }
+    }
+    edges.sort_unstable();
+    (degree, edges)
+}
+
 /// The surface normals known at the vertices: how far the triangles stray
 /// from the tangent planes of their face vertices.
 #[derive(Debug, Clone, Copy)]
@@ -138,68 +195,26 @@ pub fn flip_spurious_sharp_edges(
         return 0;
     }
     let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
-    // Normals more than this far apart make a sharp edge.
-    let cos_sharp = (180.0 - params.sharp_dihedral_deg).to_radians().cos();
+    let cos_sharp = params.cos_sharp();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
     let mut index = EdgeIndex::new(triangles);
     let p = |v: u32| positions[v as usize];
-    let tri_normal_early = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
-    let is_sharp = |n: V, m: V| cos_between(n, m).is_none_or(|c| c < cos_sharp);
-    // Sharp degree of each vertex, as the degree test counts it (an edge
-    // without exactly two triangles counts as sharp).
-    let mut degree = vec![0u32; positions.len()];
-    for (&(x, y), &count) in &index.count {
-        let sharp = count != 2
-            || match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
-                (Some(&t), Some(&u)) => is_sharp(
-                    tri_normal_early(triangles[t as usize]),
-                    tri_normal_early(triangles[u as usize]),
-                ),
-                _ => true,
-            };
-        if sharp {
-            degree[x as usize] += 1;
-            degree[y as usize] += 1;
-        }
-    }
-    // A vertex out of place in the sharp-edge graph: an edge vertex not on
-    // one chain, a smooth vertex at the end of one or at a branch.
-    let irregular = |v: u32, deg: u32| match kinds[v as usize] {
-        FeatureKind::Smooth => deg != 0 && deg != 2,
-        FeatureKind::Edge => deg != 2,
-        FeatureKind::Corner => false,
-    };
     let tri_normal = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
+    let sharp = |n: V, m: V| is_sharp(n, m, cos_sharp);
+    let irregular = |v: u32, deg: u32| out_of_place(kinds[v as usize], deg);
     let smooth = |v: u32| kinds[v as usize] == FeatureKind::Smooth;
     // A sharp edge between triangles with normals n and m, one end smooth.
-    let spurious = |x: u32, y: u32, n: V, m: V| {
-        (smooth(x) || smooth(y)) && cos_between(n, m).is_some_and(|c| c < cos_sharp)
-    };
+    let spurious = |x: u32, y: u32, n: V, m: V| (smooth(x) || smooth(y)) && sharp(n, m);
+    // Only a sharp edge is ever flipped, and an edge changes sharpness only
+    // when a flip replaces one of its triangles: each level below looks at
+    // the edges sharp at the start and those next to (or made by) a flip.
+    let (mut degree, initial) = sharp_graph(&index, triangles, positions, cos_sharp);
     let mut flips = 0;
+    let mut ever_touched: Vec<(u32, u32)> = Vec::new();
     // Largest gains first: a flip that puts four vertices in place before
     // one that puts one, so an early small gain does not block a larger one
     // (the last level takes flips that only lower the sharp edges at smooth
     // vertices).
-    // Only a sharp edge is ever flipped, and an edge changes sharpness only
-    // when a flip replaces one of its triangles: each level looks at the
-    // edges sharp at the start and those next to (or made by) a flip.
-    let mut initial: Vec<(u32, u32)> = index
-        .count
-        .iter()
-        .filter(|&(&(x, y), &n)| {
-            n == 2
-                && match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
-                    (Some(&t), Some(&u)) => is_sharp(
-                        tri_normal_early(triangles[t as usize]),
-                        tri_normal_early(triangles[u as usize]),
-                    ),
-                    _ => false,
-                }
-        })
-        .map(|(&e, _)| e)
-        .collect();
-    initial.sort_unstable();
-    let mut ever_touched: Vec<(u32, u32)> = Vec::new();
     for need in (0..=4usize).rev() {
         let mut candidates = initial.clone();
         candidates.extend(&ever_touched);
@@ -217,7 +232,7 @@ pub fn flip_spurious_sharp_edges(
                 }
                 let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
                 let (n1, n2) = (tri_normal(tri1), tri_normal(tri2));
-                if !is_sharp(n1, n2) {
+                if !sharp(n1, n2) {
                     continue;
                 }
                 let b = apex(tri1, a, c);
@@ -267,7 +282,7 @@ pub fn flip_spurious_sharp_edges(
                     new_degree[slot(y)] += by;
                 };
                 bump(a, c, -1);
-                if is_sharp(m1, m2) {
+                if sharp(m1, m2) {
                     bump(b, d, 1);
                 }
                 let mut blocked = false;
@@ -279,11 +294,7 @@ pub fn flip_spurious_sharp_edges(
                     let na = tri_normal(triangles[across as usize]);
                     before += usize::from(spurious(x, y, old, na));
                     after += usize::from(spurious(x, y, new, na));
-                    bump(
-                        x,
-                        y,
-                        i64::from(is_sharp(new, na)) - i64::from(is_sharp(old, na)),
-                    );
+                    bump(x, y, i64::from(sharp(new, na)) - i64::from(sharp(old, na)));
                 }
                 if blocked {
                     continue;
@@ -400,20 +411,15 @@ impl Collapser<'_> {
             let forward = |t: &[u32; 3]| (0..3).any(|k| t[k] == v && t[(k + 1) % 3] == o);
             let ok = tris.len() == 2 && forward(tris[0]) != forward(tris[1]);
             manifold &= ok;
-            let sharp = !ok
-                || cos_between(self.normal(*tris[0]), self.normal(*tris[1]))
-                    .is_none_or(|c| c < self.cos_sharp);
+            let sharp =
+                !ok || is_sharp(self.normal(*tris[0]), self.normal(*tris[1]), self.cos_sharp);
             deg += u32::from(sharp);
         }
         (deg, manifold)
     }
 
     fn irregular(&self, v: u32, deg: u32) -> bool {
-        match self.kinds[v as usize] {
-            FeatureKind::Smooth => deg != 0 && deg != 2,
-            FeatureKind::Edge => deg != 2,
-            FeatureKind::Corner => false,
-        }
+        out_of_place(self.kinds[v as usize], deg)
     }
 
     /// The neighbours of `v`, sorted.
@@ -458,44 +464,47 @@ pub fn collapse_spurious_vertices(
         around,
         positions,
         kinds,
-        cos_sharp: (180.0 - params.sharp_dihedral_deg).to_radians().cos(),
+        cos_sharp: params.cos_sharp(),
     };
     let p = |v: u32| positions[v as usize];
     // A quick superset of the vertices with a sharp edge (two triangles
     // around it far apart, or an edge without one triangle each way), so
-    // that the exact degree is only computed for those; a collapse marks
-    // its ring.
+    // that the exact degree is only computed for those. It reads the mesh
+    // as it was: a collapse marks its ring, the only vertices whose
+    // triangles it changes, to be checked exactly.
     let tri_normals: Vec<V> = m.triangles.iter().map(|&t| m.normal(t)).collect();
-    let mut maybe_sharp: Vec<bool> = (0..positions.len())
-        .map(|v| {
-            let ids = &m.around[v];
-            let far = ids.iter().enumerate().any(|(i, &x)| {
-                ids[i + 1..].iter().any(|&y| {
-                    cos_between(tri_normals[x as usize], tri_normals[y as usize])
-                        .is_none_or(|c| c < m.cos_sharp)
-                })
-            });
-            let mut ends: Vec<(u32, i32)> = Vec::with_capacity(2 * ids.len());
-            for &id in ids {
-                let t = m.triangles[id as usize];
-                let k = t.iter().position(|&x| x == v as u32).expect("in its star");
-                ends.push((t[(k + 1) % 3], 1));
-                ends.push((t[(k + 2) % 3], -1));
-            }
-            ends.sort_unstable();
-            let paired = ends.len() % 2 == 0
-                && ends
-                    .chunks(2)
-                    .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
-            far || !paired
-        })
-        .collect();
+    let maybe_sharp = |m: &Collapser, v: u32| {
+        let ids = &m.around[v as usize];
+        let far = ids.iter().enumerate().any(|(i, &x)| {
+            ids[i + 1..].iter().any(|&y| {
+                is_sharp(
+                    tri_normals[x as usize],
+                    tri_normals[y as usize],
+                    m.cos_sharp,
+                )
+            })
+        });
+        let mut ends: Vec<(u32, i32)> = Vec::with_capacity(2 * ids.len());
+        for &id in ids {
+            let t = m.triangles[id as usize];
+            let k = t.iter().position(|&x| x == v).expect("in its star");
+            ends.push((t[(k + 1) % 3], 1));
+            ends.push((t[(k + 2) % 3], -1));
+        }
+        ends.sort_unstable();
+        let paired = ends.len() % 2 == 0
+            && ends
+                .chunks(2)
+                .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
+        far || !paired
+    };
+    let mut changed_ring = vec![false; positions.len()];
     let mut collapsed = 0;
     for s in 0..positions.len() as u32 {
         if kinds[s as usize] != FeatureKind::Smooth || m.around[s as usize].is_empty() {
             continue;
         }
-        if !maybe_sharp[s as usize] {
+        if !changed_ring[s as usize] && !maybe_sharp(&m, s) {
             continue;
         }
         let (deg_s, _) = m.degree(s, None);
@@ -581,7 +590,7 @@ pub fn collapse_spurious_vertices(
             m.around[n as usize].sort_unstable();
             m.around[n as usize].dedup();
             for &v in &ring {
-                maybe_sharp[v as usize] = true;
+                changed_ring[v as usize] = true;
             }
             collapsed += 1;
         }

@@ -65,6 +65,15 @@ impl DualVertices {
         self.vertex_cube.len()
     }
 
+    /// The isosurface vertices of active cube `a`.
+    pub fn vertices_of(&self, a: usize) -> std::ops::Range<u32> {
+        let end = self
+            .first_vertex
+            .get(a + 1)
+            .map_or(self.num_vertices() as u32, |&f| f);
+        self.first_vertex[a]..end
+    }
+
     /// Table entry in effect for active cube `a`.
     #[inline]
     pub fn entry(&self, scan: &CubeScan, a: usize) -> &'static ConfigEntry {

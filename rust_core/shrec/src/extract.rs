@@ -113,8 +113,9 @@ pub struct Params {
     pub merge: MergeParams,
     /// Edge flips after the collapse (SHREC only; see [`crate::flip`]).
     pub flip: FlipParams,
-    /// Flips of sharp edges at smooth vertices after the fold flips (SHREC
-    /// only; see [`crate::crease_repair`]).
+    /// Repairs of the sharp-edge graph after the fold flips: flips and
+    /// collapses ([`crate::crease_repair`]) and truncated corners
+    /// ([`crate::corner_snap`]); SHREC only.
     pub crease_repair: CreaseRepairParams,
     /// Needle edge collapses after the flips (SHREC only; see
     /// [`crate::needles`]).
@@ -472,17 +473,13 @@ fn sharp(
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
-        // The tangent plane of each face vertex left where its own cube put
-        // it (a cube with several vertices has no one plane).
+        // The tangent plane of each unmerged vertex of a single-vertex cube
+        // (a cube with several vertices has no one plane).
         let normals: Vec<Option<[f64; 3]>> = (0..dv.num_vertices())
             .map(|v| {
                 let a = dv.vertex_cube[v] as usize;
-                let end = dv
-                    .first_vertex
-                    .get(a + 1)
-                    .map_or(dv.num_vertices(), |&f| f as usize);
-                let single = end - dv.first_vertex[a] as usize == 1;
-                (vertex_map[v] as usize == v && map.vertex_target[v].is_none() && single)
+                let single = dv.vertices_of(a).len() == 1;
+                (map.vertex_target[v].is_none() && single)
                     .then_some(isov[a].normal)
                     .flatten()
             })

@@ -85,13 +85,9 @@ impl MergeMap {
         let n = dual.first_vertex.len();
         let target = (0..n)
             .map(|a| {
-                let first = dual.first_vertex[a] as usize;
-                let end = dual
-                    .first_vertex
-                    .get(a + 1)
-                    .map_or(vertex_target.len(), |&x| x as usize);
-                let t = vertex_target[first];
-                vertex_target[first..end]
+                let r = dual.vertices_of(a);
+                let t = vertex_target[r.start as usize];
+                vertex_target[r.start as usize..r.end as usize]
                     .iter()
                     .all(|&x| x == t)
                     .then_some(t)
