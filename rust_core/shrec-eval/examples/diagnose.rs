@@ -143,6 +143,14 @@ fn main() {
             .split(',')
             .map(|x| x.parse().expect("at=X,Y,Z"))
             .collect();
+        if args.iter().any(|x| x == "planes") {
+            print_planes(
+                &g.volume,
+                &g.gradients,
+                &params,
+                [c[0], c[1], c[2]].map(|x| x as usize),
+            );
+        }
         let r = 3i64;
         for (a, &cube) in scan.active.iter().enumerate() {
             let cc = grid.cube_coords(cube);
@@ -265,5 +273,43 @@ fn main() {
                 }
             }
         }
+    }
+}
+
+/// The selected gradient planes of one cube (section 9): grid vertex, unit
+/// normal in world proportions and foot point, the nearest surface point.
+fn print_planes(
+    volume: &shrec::Volume,
+    gradients: &shrec::Gradients,
+    params: &Params,
+    c: [usize; 3],
+) {
+    let grid = volume.grid();
+    let Ok(mut selector) =
+        shrec::gradient::GradientSelector::new(volume, gradients, params.isovalue, 3)
+    else {
+        return;
+    };
+    let mut planes = Vec::new();
+    selector.select(grid.cube_index(c[0], c[1], c[2]), &mut planes);
+    let s = grid.spacing();
+    for p in &planes {
+        let w: Vec<f64> = (0..3).map(|t| p.gradient[t] / s[t]).collect();
+        let len = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let gg: f64 = p.gradient.iter().map(|x| x * x).sum();
+        let foot: Vec<f64> = (0..3)
+            .map(|t| p.position[t] - p.offset * p.gradient[t] / gg)
+            .collect();
+        println!(
+            "  plane at {:?} n ({:.2},{:.2},{:.2}) foot ({:.2},{:.2},{:.2}) value {:.3}",
+            p.position,
+            w[0] / len,
+            w[1] / len,
+            w[2] / len,
+            foot[0],
+            foot[1],
+            foot[2],
+            p.offset
+        );
     }
 }

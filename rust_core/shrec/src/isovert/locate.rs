@@ -1,6 +1,7 @@
 //! The initial location of each active cube's isosurface vertex: sections
 //! 6.1 and 6.2.
 
+use super::face_point::two_face_point_in_cube;
 use super::linf::linf_closest_point_on_line;
 use super::svd::PlaneSvd;
 use super::{
@@ -140,6 +141,14 @@ fn foot_reach(params: &IsovertParams, spacing: [f64; 3]) -> f64 {
 ///   the line where they meet, when that lies at most
 ///   [`SURFACE_POINT_LINE_REACH`] outside the cube.
 ///
+/// Otherwise, when all the planes fall into two faces, the point of one of
+/// them nearest the centroid within the cube that the other face does not
+/// cut off (`face_point`): a long cube beside an edge that passes outside it
+/// sees both flanks, and its centroid, which recompute would otherwise use,
+/// lies up to 0.9 cubes inside the solid (anisotropic Flange seeds 6, 20,
+/// 22, 26 and 36: angle distance 40 to 55 degrees there, 6 to 12 with the
+/// face point).
+///
 /// A cube whose sharp line passes outside it still sees both faces' planes,
 /// and its crossings lie on edges whose far corners take their values from
 /// the other face, where linear interpolation misplaces them: the centroid
@@ -168,14 +177,28 @@ fn surface_point_near(
         to_w(centre_of(low)),
         params.normalize_gradients,
         params.singular_value_threshold,
-    )?;
-    let q = to_g(fit.phi(to_w(centroid)));
-    let (allowed, normal) = match fit.num_large() {
-        1 => (CONTAINMENT_TOLERANCE, Some(fit.principal_direction())),
-        2 => (SURFACE_POINT_LINE_REACH, None),
-        _ => return None,
-    };
-    (q.iter().all(|x| x.is_finite()) && distance_outside(low, q) <= allowed).then_some((q, normal))
+    );
+    let direct = fit.and_then(|fit| {
+        let q = to_g(fit.phi(to_w(centroid)));
+        let (allowed, normal) = match fit.num_large() {
+            1 => (CONTAINMENT_TOLERANCE, Some(fit.principal_direction())),
+            2 => (SURFACE_POINT_LINE_REACH, None),
+            _ => return None,
+        };
+        (q.iter().all(|x| x.is_finite()) && distance_outside(low, q) <= allowed)
+            .then_some((q, normal))
+    });
+    direct.or_else(|| {
+        let high = low.map(|x| x + 1.0);
+        two_face_point_in_cube(
+            world,
+            to_w(low),
+            to_w(high),
+            to_w(centroid),
+            params.smooth_plane_agreement_deg,
+        )
+        .map(|(q, n)| (to_g(q), Some(n)))
+    })
 }
 
 /// [`locate_from_planes`] with the fit done in world proportions.
