@@ -550,24 +550,33 @@ mod tests {
     }
 
     #[test]
-    fn a_thin_wedge_whose_edge_is_far_keeps_the_centroid_as_fallback() {
+    fn a_thin_wedge_whose_edge_is_far_gets_a_point_of_a_face_in_the_cube() {
         // Solid between z = 0.5 -+ 0.35 (y + 0.9): both faces cross the
-        // cube, their edge y = -0.9 lies 0.9 cubes away.
+        // cube, their edge y = -0.9 lies 0.9 cubes away, and the centroid
+        // lies inside the solid between them.
         let k = 0.35;
         let c = 1.0 / (1.0f64 + k * k).sqrt();
+        let below = |v: [f64; 3]| c * (0.5 - k * (v[1] + 0.9) - v[2]);
+        let above = |v: [f64; 3]| c * (v[2] - 0.5 - k * (v[1] + 0.9));
         let planes = grid_planes(|v| {
-            let below = c * (0.5 - k * (v[1] + 0.9) - v[2]);
-            let above = c * (v[2] - 0.5 - k * (v[1] + 0.9));
-            if below >= above {
-                ([0.0, -k * c, -c], below)
+            if below(v) >= above(v) {
+                ([0.0, -k * c, -c], below(v))
             } else {
-                ([0.0, -k * c, c], above)
+                ([0.0, -k * c, c], above(v))
             }
         });
         let centroid = [0.5, 0.5, 0.5];
         let v = locate_from_planes(&planes, [0.0; 3], centroid, &P);
         assert_eq!(v.kind, FeatureKind::Edge);
-        assert_eq!(v.surface_point, centroid);
+        let q = v.surface_point;
+        assert!(inside(q), "{q:?}");
+        // On the surface max(below, above) = 0 of this convex wedge, on the
+        // face nearer the centroid, with that face's normal.
+        let (b, a) = (below(q), above(q));
+        assert!(b.max(a).abs() < 1e-9, "{b} {a}");
+        let n = v.normal.expect("the face's normal");
+        let expected = if b.abs() < 1e-9 { -c } else { c };
+        assert!((n[2] - expected).abs() < 1e-9, "{n:?}");
     }
 
     #[test]
