@@ -138,6 +138,68 @@ fn main() {
             );
         }
     };
+    if args.iter().any(|a| a == "gaps") {
+        // For every edge-kind cube merged into a selected 1D cube: distance
+        // (world units / finest spacing) from its location to the nearest
+        // segment between the target and another selected cube within cube
+        // distance 2 of the merged cube.
+        let sp = grid.spacing();
+        let fin = sp.iter().cloned().fold(f64::INFINITY, f64::min);
+        let m = sp.map(|x| x / fin);
+        let wl = |p: [f64; 3]| [p[0] * m[0], p[1] * m[1], p[2] * m[2]];
+        let seg = |p: [f64; 3], a: [f64; 3], b: [f64; 3]| {
+            let (p, a, b) = (wl(p), wl(a), wl(b));
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let q = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+            let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let t = if dd > 0.0 {
+                ((q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / dd).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let r = [q[0] - t * d[0], q[1] - t * d[1], q[2] - t * d[2]];
+            (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+        };
+        let cc = |a: usize| grid.cube_coords(scan.active[a]).map(|x| x as i64);
+        let selected: Vec<usize> = (0..scan.active.len())
+            .filter(|&a| tr.selection.state[a] == CubeState::Selected)
+            .collect();
+        let mut hist = [0usize; 8];
+        for (v, t) in tr.merge.vertex_target.iter().enumerate() {
+            let Some(c) = *t else { continue };
+            let a = tr.dual.vertex_cube[v] as usize;
+            let c = c as usize;
+            if a == c
+                || tr.isov[a].kind != FeatureKind::Edge
+                || tr.isov[c].kind != FeatureKind::Edge
+            {
+                continue;
+            }
+            let p = tr.isov[a].location;
+            let w = tr.isov[c].location;
+            let pa = cc(a);
+            let mut best = seg(p, w, w);
+            for &s in &selected {
+                if s == c {
+                    continue;
+                }
+                let q = cc(s);
+                if (0..3).all(|k| (q[k] - pa[k]).abs() <= 2) {
+                    best = best.min(seg(p, w, tr.isov[s].location));
+                }
+            }
+            hist[((best * 4.0) as usize).min(7)] += 1;
+            if best > 0.75 {
+                println!(
+                    "gap v{v} d {best:.2}: {} -> {:?}",
+                    describe(v as u32),
+                    cc(c)
+                );
+            }
+        }
+        println!("gap histogram (quarter cubes): {hist:?}");
+        return;
+    }
     if let Some(at) = args.iter().find_map(|a| a.strip_prefix("at=")) {
         let c: Vec<i64> = at
             .split(',')
@@ -235,6 +297,45 @@ fn main() {
             let (a, b) = (t[k], t[(k + 1) % 3]);
             edges.entry((a.min(b), a.max(b))).or_default().push(ti);
         }
+    }
+    if let Some(vs) = args.iter().find_map(|a| a.strip_prefix("star=")) {
+        for v in vs.split(',').map(|x| x.parse::<u32>().expect("star=V")) {
+            println!("star of {}", describe(v));
+            let mut es: Vec<_> = edges
+                .iter()
+                .filter(|(&(a, b), _)| a == v || b == v)
+                .collect();
+            es.sort_by_key(|(k, _)| **k);
+            for (&(a, b), ts) in es {
+                let other = if a == v { b } else { a };
+                let angle = if ts.len() == 2 {
+                    dihedral_deg(normal(tr.triangles[ts[0]]), normal(tr.triangles[ts[1]]))
+                } else {
+                    f64::NAN
+                };
+                let opp: Vec<String> = ts
+                    .iter()
+                    .map(|&t| {
+                        let x = tr.triangles[t]
+                            .iter()
+                            .copied()
+                            .find(|&x| x != a && x != b)
+                            .unwrap();
+                        let n = normal(tr.triangles[t]);
+                        format!(
+                            "t{t} v{x} n({:.2},{:.2},{:.2}) err {:.1}",
+                            n[0], n[1], n[2], ad.per_triangle_deg[t]
+                        )
+                    })
+                    .collect();
+                println!(
+                    "  edge to v{other} dihedral {angle:.1}: {}",
+                    opp.join(" | ")
+                );
+                println!("     {}", describe(other));
+            }
+        }
+        return;
     }
     let mut degree: HashMap<u32, usize> = HashMap::new();
     for (&(a, b), ts) in &edges {

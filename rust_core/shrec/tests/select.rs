@@ -2,7 +2,7 @@
 //! selection (section 5) on small hand-made inputs: the active cubes, their
 //! feature kinds and locations are chosen by the test, not computed.
 
-use shrec::features::{CubeState, IsoVertex, Selection};
+use shrec::features::{CubeState, IsoVertex, Line, Selection};
 use shrec::scan::CubeScan;
 use shrec::select::{select_feature_cubes, select_mergesharp, SelectParams};
 use shrec::{FeatureKind, Grid};
@@ -16,6 +16,8 @@ struct Spec {
     kind: FeatureKind,
     location: [f64; 3],
     centroid: [f64; 3],
+    /// Direction of the sharp line of a 1D cube, when the test gives one.
+    line: Option<[f64; 3]>,
 }
 
 fn centre(c: Cube) -> [f64; 3] {
@@ -28,6 +30,7 @@ fn cube(at: Cube, kind: FeatureKind, location: [f64; 3]) -> Spec {
         kind,
         location,
         centroid: centre(at),
+        line: None,
     }
 }
 
@@ -37,6 +40,14 @@ fn edge(at: Cube) -> Spec {
 
 fn edge_at(at: Cube, location: [f64; 3]) -> Spec {
     cube(at, FeatureKind::Edge, location)
+}
+
+/// A 1D cube at its centre whose sharp line has direction `dir`.
+fn edge_along(at: Cube, dir: [f64; 3]) -> Spec {
+    Spec {
+        line: Some(dir),
+        ..edge(at)
+    }
 }
 
 fn smooth(at: Cube) -> Spec {
@@ -74,7 +85,10 @@ impl Input {
             .map(|(_, s)| IsoVertex {
                 location: s.location,
                 kind: s.kind,
-                sharp_line: None,
+                sharp_line: s.line.map(|dir| Line {
+                    point: s.location,
+                    dir,
+                }),
                 centroid: s.centroid,
                 surface_point: s.centroid,
                 normal: None,
@@ -188,6 +202,59 @@ fn check_avoided(input_of: impl Fn(&[Spec]) -> Input, c: Cube, far: Cube, sep: C
     let s = separated.shrec(&no_final_pass());
     assert_eq!(separated.selected(&s), vec![c, sep, far]);
     separated.check_invariants(&s, &no_final_pass());
+}
+
+#[test]
+fn long_chords_over_a_turning_feature_wait_for_the_final_pass_on_coarse_axes() {
+    // (6,6,6) and (6,6,9) are three cubes apart along z, 7.5 world units on
+    // 1,1,2.5 spacing; (6,6,9)'s class (0,0,3) comes after (0,0,0).
+    let aniso = |specs: &[Spec]| {
+        Input::new(
+            Grid::new([13; 3], [1.0, 1.0, 2.5], [0.0; 3]).unwrap(),
+            specs,
+        )
+    };
+    let (c, far) = ([6, 6, 6], [6, 6, 9]);
+    let turning = [
+        edge_along(c, [1.0, 0.0, 0.0]),
+        edge_along(far, [0.0, 1.0, 0.0]),
+    ];
+    let input = aniso(&turning);
+    let s = input.shrec(&no_final_pass());
+    assert_eq!(
+        input.selected(&s),
+        vec![c],
+        "a 90 degree turn over the chord"
+    );
+    let s = input.shrec(&SelectParams::default());
+    assert_eq!(input.selected(&s), vec![c, far], "the final pass takes it");
+    input.check_invariants(&s, &SelectParams::default());
+
+    // A straight feature is accepted at once.
+    let straight = aniso(&[
+        edge_along(c, [1.0, 0.0, 0.0]),
+        edge_along(far, [1.0, 0.0, 0.0]),
+    ]);
+    let s = straight.shrec(&no_final_pass());
+    assert_eq!(straight.selected(&s), vec![c, far]);
+
+    // On a unit grid three cubes are the paper's tight packing.
+    let unit = Input::cubic(12, &turning);
+    let s = unit.shrec(&no_final_pass());
+    assert_eq!(unit.selected(&s), vec![c, far]);
+
+    // Near a 0D location the turn is a corner's, not a curve's.
+    let near_corner = aniso(&[turning[0], turning[1], corner([9, 6, 6])]);
+    let s = near_corner.shrec(&no_final_pass());
+    assert_eq!(near_corner.selected(&s), vec![[9, 6, 6], c, far]);
+
+    // The limit is a parameter; 0 turns the rule off.
+    let off = SelectParams {
+        long_chord_turn_deg: 0.0,
+        ..no_final_pass()
+    };
+    let s = input.shrec(&off);
+    assert_eq!(input.selected(&s), vec![c, far]);
 }
 
 #[test]

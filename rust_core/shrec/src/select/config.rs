@@ -53,11 +53,95 @@ pub(crate) fn separates(t: Coords, a: Coords, b: Coords) -> bool {
 /// selected cube that no selected cube separates from it. Every possible
 /// separator lies in the box spanned by the pair, so within
 /// [`AVOIDED_REACH`] of the candidate.
-pub(crate) fn forms_avoided_configuration(e: &Engine<'_>, at: Coords) -> bool {
+///
+/// With `long_chord_cos` (the cosine of
+/// [`super::SelectParams::long_chord_turn_deg`]), a long chord over a
+/// curving feature counts as avoided too ([`is_long_curved_chord`]), except
+/// near a corner.
+pub(crate) fn forms_avoided_configuration(
+    e: &Engine<'_>,
+    at: Coords,
+    a: usize,
+    long_chord_cos: Option<f64>,
+) -> bool {
     let near: Vec<Picked> = e.selected_near(at, AVOIDED_REACH);
+    let mut corner_near: Option<bool> = None;
     near.iter().any(|s| {
-        AVOIDED_CONFIGURATIONS.contains(&configuration(s.at, at))
-            && !near.iter().any(|t| separates(t.at, s.at, at))
+        let avoided = AVOIDED_CONFIGURATIONS.contains(&configuration(s.at, at))
+            || long_chord_cos.is_some_and(|cos| {
+                is_long_curved_chord(e, s, at, a, cos)
+                    && !*corner_near.get_or_insert_with(|| {
+                        near.iter().any(|t| t.corner) || corner_kind_near(e, at)
+                    })
+            });
+        avoided && !near.iter().any(|t| separates(t.at, s.at, at))
+    })
+}
+
+/// A pair of cubes this many cubes apart along a coarse axis
+/// ([`COARSE_AXIS_RATIO`]) spans a long chord.
+pub(crate) const LONG_CHORD_CUBES: i64 = 3;
+
+/// An axis whose spacing is at least this multiple of the finest spacing is
+/// coarse.
+pub(crate) const COARSE_AXIS_RATIO: f64 = 2.0;
+
+/// The anisotropic long chord: the selected 1D cube `s` and the 1D
+/// candidate `a` at `at` lie [`LONG_CHORD_CUBES`] or more cubes apart along
+/// a coarse axis (on 1, 1, 2.5 spacing three cubes are 7.5 world units, 2.5
+/// times the paper's tightly packed (3, *, *) configurations on a unit
+/// grid), and their feature directions, in world proportions, differ by
+/// more than the angle whose cosine is `cos`. With both selected and the
+/// cubes between covered, the feature there is one mesh edge, a chord that
+/// cuts inside the curve (the Cannon's muzzle rim, radius 6.9, turns some
+/// 70 degrees over three z cubes), and the triangle on its one side bevels
+/// the edge past the degree test's 140 degrees.
+pub(crate) fn is_long_curved_chord(
+    e: &Engine<'_>,
+    s: &Picked,
+    at: Coords,
+    a: usize,
+    cos: f64,
+) -> bool {
+    if s.corner {
+        return false;
+    }
+    let sp = e.grid.spacing();
+    let fin = e.grid.finest_spacing();
+    let long = (0..3)
+        .any(|t| sp[t] >= COARSE_AXIS_RATIO * fin && (s.at[t] - at[t]).abs() >= LONG_CHORD_CUBES);
+    if !long {
+        return false;
+    }
+    let dir = |k: usize| {
+        e.isov[k]
+            .sharp_line
+            .as_ref()
+            .map(|l| [0, 1, 2].map(|t| l.dir[t] * sp[t]))
+    };
+    let (Some(u), Some(w)) = (dir(s.index as usize), dir(a)) else {
+        return false;
+    };
+    let d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+    let n = ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))
+        .sqrt();
+    n > 0.0 && d.abs() < cos * n
+}
+
+/// True when some active cube within cube distance [`AVOIDED_REACH`] of
+/// `at` has a 0D location, selected or not: two edges meeting at a corner
+/// turn as sharply as a curve does, and the long-chord rule is for curves
+/// (on anisotropic TwoCubes it otherwise fires between two edges of one
+/// cube and costs folds).
+fn corner_kind_near(e: &Engine<'_>, at: Coords) -> bool {
+    let r = AVOIDED_REACH;
+    (-r..=r).any(|dz| {
+        (-r..=r).any(|dy| {
+            (-r..=r).any(|dx| {
+                e.active_at([at[0] + dx, at[1] + dy, at[2] + dz])
+                    .is_some_and(|k| e.isov[k].kind == FeatureKind::Corner)
+            })
+        })
     })
 }
 

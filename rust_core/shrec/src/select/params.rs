@@ -24,6 +24,19 @@ pub const CORNER_REGION: usize = 7;
 /// of section 7 looks for other 1D feature cubes (5x5x5).
 pub const CORNER_RULE_REGION: usize = 5;
 
+/// [`SelectParams::long_chord_turn_deg`]: two selected 1D cubes three or
+/// more cubes apart along a coarse axis whose feature directions differ by
+/// more than this many degrees are avoided like the paper's (3, 2, *)
+/// configurations (see `select::config::is_long_curved_chord`). Full suite,
+/// exact gradients, side by side: anisotropic Cannon from 14 to 15 of 15
+/// volumes without degree errors (seed 9's muzzle rim chords of 70 degrees,
+/// 4 degree errors, are split); the angle distance of six anisotropic volumes
+/// moves (Cannon seeds 2, 5: 16.1 -> 23.8, 13.6 -> 21.3; 9, 15: 26.8 -> 19.0,
+/// 20.1 -> 18.0; Cone 6, 11: 13.8 -> 16.1, 17.4 -> 18.6), every other volume
+/// is unchanged. Avoiding every three-cube gap along a coarse axis instead
+/// turned over triangles on some 25 anisotropic Flange volumes.
+pub const LONG_CHORD_TURN_DEG: f64 = 40.0;
+
 /// Parameters of [`crate::select::select_feature_cubes`] and
 /// [`crate::select::select_mergesharp`]. `Default` gives the paper's values.
 ///
@@ -54,6 +67,13 @@ pub struct SelectParams {
     /// feature cubes without the configuration restrictions. Default true;
     /// turning it off shows what the restricted passes alone select.
     pub final_unrestricted_pass: bool,
+    /// Outside the last pass, do not select a 1D cube three or more cubes
+    /// along a coarse axis (spacing at least twice the finest) from a
+    /// selected 1D cube, with no selected cube between, when their feature
+    /// directions differ by more than this many degrees and no 0D location
+    /// lies within 5 cubes. Not finite or not positive turns it off; it
+    /// never applies on isotropic grids. Default [`LONG_CHORD_TURN_DEG`].
+    pub long_chord_turn_deg: f64,
 }
 
 impl Default for SelectParams {
@@ -65,6 +85,7 @@ impl Default for SelectParams {
             corner_region: CORNER_REGION,
             corner_rule_region: CORNER_RULE_REGION,
             final_unrestricted_pass: true,
+            long_chord_turn_deg: LONG_CHORD_TURN_DEG,
         }
     }
 }
@@ -78,6 +99,12 @@ impl SelectParams {
     /// Cube-distance radius of the `corner_rule_region` subgrid (2 for 5x5x5).
     pub(crate) fn corner_rule_radius(&self) -> i64 {
         (self.corner_rule_region.saturating_sub(1) / 2) as i64
+    }
+
+    /// Cosine of `long_chord_turn_deg`, None when the rule is off.
+    pub(crate) fn long_chord_cos(&self) -> Option<f64> {
+        let d = self.long_chord_turn_deg;
+        (d.is_finite() && d > 0.0).then(|| d.to_radians().cos())
     }
 
     /// Cosine of `max_triangle_angle_deg`: an angle is large when its cosine

@@ -272,7 +272,9 @@ impl SweepCtx<'_> {
         {
             return false;
         }
-        if sweep != Sweep::Unrestricted && forms_avoided_configuration(e, at) {
+        if sweep != Sweep::Unrestricted
+            && forms_avoided_configuration(e, at, a, self.params.long_chord_cos())
+        {
             return false;
         }
         !creates_large_angle_triangle(e, at, loc, self.cos_max)
