@@ -226,6 +226,122 @@ fn try_snap(
     Some(out)
 }
 
+/// A vertex moved onto its corner lies at most this fraction of its
+/// shortest sharp edge from where it was: farther, the three chains are not
+/// one corner's.
+const MAX_CORNER_MOVE: f64 = 0.5;
+
+/// The point found must lie on all three chain lines to within this
+/// fraction of the shortest sharp edge: three lines meeting at a point, not
+/// a chain crossed by a third one.
+const MAX_LINE_MISS: f64 = 0.25;
+
+/// Misplaced corners: an edge vertex at which three sharp chains meet,
+/// placed on one of the three edges a fraction of a cube from the corner
+/// (when selection took a 1D cube beside a corner whose own cube stayed
+/// 1D). The triangles between it and the other two chains then lie across a
+/// face at an angle (TwoCubes at 1,1,2.5 spacing: 18 degrees over a face).
+/// The vertex moves to the least-squares meeting point of the three chains'
+/// next edges and becomes a corner vertex, when each neighbour along a chain
+/// continues it (two sharp edges), the point lies on the three lines and
+/// near the vertex ([`MAX_LINE_MISS`], [`MAX_CORNER_MOVE`]), and no triangle
+/// around it turns over or gets a new angle under
+/// [`CreaseRepairParams::min_angle_deg`]. Vertices are visited in id order.
+/// Returns how many moved.
+pub fn place_misplaced_corners(
+    triangles: &[[u32; 3]],
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    params: &CreaseRepairParams,
+) -> usize {
+    if !params.enabled {
+        return 0;
+    }
+    let cos_sharp = params.cos_sharp();
+    let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    let index = EdgeIndex::new(triangles);
+    let (degree, sharp_edges) = sharp_graph(&index, triangles, positions, cos_sharp);
+    let mut sharp_of: Vec<Vec<u32>> = vec![Vec::new(); positions.len()];
+    for &(x, y) in &sharp_edges {
+        sharp_of[x as usize].push(y);
+        sharp_of[y as usize].push(x);
+    }
+    let mut star: Vec<Vec<usize>> = vec![Vec::new(); positions.len()];
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            star[v as usize].push(t);
+        }
+    }
+    let mut moved = 0;
+    for v in 0..positions.len() {
+        if kinds[v] != FeatureKind::Edge || degree[v] != 3 || sharp_of[v].len() != 3 {
+            continue;
+        }
+        let mut points = Vec::with_capacity(3);
+        let mut dirs = Vec::with_capacity(3);
+        for &n in &sharp_of[v] {
+            let n = n as usize;
+            if degree[n] != 2 || sharp_of[n].len() != 2 {
+                break;
+            }
+            let next = sharp_of[n].iter().copied().find(|&m| m as usize != v);
+            let Some(m) = next else { break };
+            points.push(positions[n]);
+            dirs.push(sub(positions[n], positions[m as usize]));
+        }
+        if points.len() != 3 {
+            continue;
+        }
+        let Some(corner) = closest_to_lines(&points, &dirs) else {
+            continue;
+        };
+        let shortest = sharp_of[v]
+            .iter()
+            .map(|&n| {
+                let d = sub(positions[n as usize], positions[v]);
+                dot(d, d).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+        let moved_by = sub(corner, positions[v]);
+        if dot(moved_by, moved_by).sqrt() > MAX_CORNER_MOVE * shortest {
+            continue;
+        }
+        let misses = points.iter().zip(&dirs).any(|(p, d)| {
+            let w = sub(corner, *p);
+            let dd = dot(*d, *d);
+            let along = dot(w, *d) / dd;
+            let r = [0, 1, 2].map(|t| w[t] - along * d[t]);
+            dot(r, r).sqrt() > MAX_LINE_MISS * shortest
+        });
+        if misses {
+            continue;
+        }
+        let at = |u: u32, moved: bool| {
+            if moved && u as usize == v {
+                corner
+            } else {
+                positions[u as usize]
+            }
+        };
+        let acceptable = star[v].iter().all(|&t| {
+            let tri = triangles[t];
+            let (a, b, c) = (at(tri[0], false), at(tri[1], false), at(tri[2], false));
+            let (a2, b2, c2) = (at(tri[0], true), at(tri[1], true), at(tri[2], true));
+            let turned = dot(normal(a, b, c), normal(a2, b2, c2)) <= 0.0;
+            let q_old = min_angle_cos(a, b, c);
+            let q_new = min_angle_cos(a2, b2, c2);
+            let new_sliver = q_new > cos_min_angle && q_new > q_old;
+            !(turned || new_sliver)
+        });
+        if acceptable {
+            positions[v] = corner;
+            kinds[v] = FeatureKind::Corner;
+            moved += 1;
+        }
+    }
+    moved
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -332,6 +448,57 @@ mod tests {
             kinds[v as usize] = FeatureKind::Smooth;
         }
         assert_untouched(pos, kinds, tris);
+    }
+
+    /// A 4 x 4 grid cube whose corner at the origin is an edge vertex moved
+    /// `h` along the cube edge on the x axis.
+    fn cube_with_corner_moved(h: f64) -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>, usize) {
+        let (mut pos, mut kinds, tris) = crate::test_meshes::grid_cube(4, || true);
+        let origin = pos.iter().position(|p| *p == [0.0; 3]).unwrap();
+        pos[origin] = [h, 0.0, 0.0];
+        kinds[origin] = FeatureKind::Edge;
+        (pos, kinds, tris, origin)
+    }
+
+    #[test]
+    fn an_edge_vertex_where_three_chains_meet_moves_onto_the_corner() {
+        let (mut pos, mut kinds, tris, v) = cube_with_corner_moved(0.05);
+        let n =
+            place_misplaced_corners(&tris, &mut pos, &mut kinds, &CreaseRepairParams::default());
+        assert_eq!(n, 1);
+        assert!(pos[v].iter().all(|x| x.abs() < 1e-12), "{:?}", pos[v]);
+        assert_eq!(kinds[v], FeatureKind::Corner);
+        // Nothing else moved.
+        let (clean, _, _) = crate::test_meshes::grid_cube(4, || true);
+        assert!((0..pos.len())
+            .filter(|&u| u != v)
+            .all(|u| pos[u] == clean[u]));
+    }
+
+    #[test]
+    fn a_vertex_far_from_the_meeting_point_or_not_an_edge_vertex_stays() {
+        // 0.15 along a cube edge of 0.25: more than half the remaining edge.
+        let (mut pos, mut kinds, tris, v) = cube_with_corner_moved(0.15);
+        let before = pos.clone();
+        let p = CreaseRepairParams::default();
+        assert_eq!(place_misplaced_corners(&tris, &mut pos, &mut kinds, &p), 0);
+        assert_eq!(pos, before);
+        assert_eq!(kinds[v], FeatureKind::Edge);
+        // A smooth vertex with three sharp edges is a repair's business, not
+        // a corner.
+        let (mut pos, mut kinds, tris, v) = cube_with_corner_moved(0.05);
+        kinds[v] = FeatureKind::Smooth;
+        assert_eq!(place_misplaced_corners(&tris, &mut pos, &mut kinds, &p), 0);
+        // Switched off.
+        let (mut pos, mut kinds, tris, _) = cube_with_corner_moved(0.05);
+        let off = CreaseRepairParams {
+            enabled: false,
+            ..CreaseRepairParams::default()
+        };
+        assert_eq!(
+            place_misplaced_corners(&tris, &mut pos, &mut kinds, &off),
+            0
+        );
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
 use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
-use crate::corner_snap::snap_truncated_corners;
+use crate::corner_snap::{place_misplaced_corners, snap_truncated_corners};
 use crate::crease_repair::{repair_sharp_graph, CreaseRepairParams, TangentPlanes};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
@@ -165,6 +165,9 @@ pub struct Stats {
     /// Truncated corners merged into one corner vertex
     /// ([`crate::corner_snap`]).
     pub snapped_corners: usize,
+    /// Edge vertices where three chains meet moved onto their corner
+    /// ([`crate::corner_snap::place_misplaced_corners`]).
+    pub placed_corners: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
     /// Pairs of opposite triangles on the same vertices removed
@@ -497,8 +500,14 @@ fn sharp(
             &mut kinds,
             &params.crease_repair,
         );
+        stages.stats.placed_corners = place_misplaced_corners(
+            &triangles,
+            &mut positions,
+            &mut kinds,
+            &params.crease_repair,
+        );
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
-        if n > 0 || stages.stats.snapped_corners > 0 {
+        if n > 0 || stages.stats.snapped_corners > 0 || stages.stats.placed_corners > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
         }
         stages.stats.collapsed_needles = n;
