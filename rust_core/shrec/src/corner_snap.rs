@@ -13,6 +13,10 @@
 //! manifold, turns no triangle over, leaves no new triangle under
 //! [`crate::crease_repair::CreaseRepairParams::min_angle_deg`], and the
 //! point lies within two of the triangle's longest edges of its centroid.
+//!
+//! [`place_misplaced_corners`] handles the other outcome of the same cause:
+//! one edge vertex where the three chains meet, left a fraction of a cube
+//! from the corner on one of them, moves onto their meeting point.
 
 use crate::crease_repair::{is_sharp, sharp_graph, CreaseRepairParams};
 use crate::flip::{min_angle_cos, EdgeIndex};
