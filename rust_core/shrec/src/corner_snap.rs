@@ -52,6 +52,31 @@ fn closest_to_lines(points: &[V], dirs: &[V]) -> Option<V> {
     m.try_inverse().map(|inv| (inv * r).into())
 }
 
+/// What both corner repairs start from: the angle limits and the
+/// sharp-edge graph of the mesh as it is.
+struct Start {
+    cos_sharp: f64,
+    cos_min_angle: f64,
+    degree: Vec<u32>,
+    sharp_edges: Vec<(u32, u32)>,
+}
+
+/// [`Start`] for the mesh, or None when the repairs are off.
+fn start(triangles: &[[u32; 3]], positions: &[V], params: &CreaseRepairParams) -> Option<Start> {
+    if !params.enabled {
+        return None;
+    }
+    let cos_sharp = params.cos_sharp();
+    let index = EdgeIndex::new(triangles);
+    let (degree, sharp_edges) = sharp_graph(&index, triangles, positions, cos_sharp);
+    Some(Start {
+        cos_sharp,
+        cos_min_angle: params.min_angle_deg.to_radians().cos(),
+        degree,
+        sharp_edges,
+    })
+}
+
 /// Merge the vertices of truncated corners (see the module docs) in place;
 /// returns how many corners were restored. Triangles are visited in order,
 /// so the result does not depend on the number of threads.
@@ -61,15 +86,17 @@ pub fn snap_truncated_corners(
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
 ) -> usize {
-    if !params.enabled {
+    let Some(Start {
+        cos_sharp,
+        cos_min_angle,
+        degree,
+        sharp_edges,
+    }) = start(triangles, positions, params)
+    else {
         return 0;
-    }
-    let cos_sharp = params.cos_sharp();
-    let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    };
     // Candidates: triangles of three feature vertices with three sharp
     // edges each (try_snap checks the rest on the mesh as it is then).
-    let index = EdgeIndex::new(triangles);
-    let (degree, sharp_edges) = sharp_graph(&index, triangles, positions, cos_sharp);
     let candidates: Vec<[u32; 3]> = triangles
         .iter()
         .copied()
@@ -258,13 +285,15 @@ pub fn place_misplaced_corners(
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
 ) -> usize {
-    if !params.enabled {
+    let Some(Start {
+        cos_min_angle,
+        degree,
+        sharp_edges,
+        ..
+    }) = start(triangles, positions, params)
+    else {
         return 0;
-    }
-    let cos_sharp = params.cos_sharp();
-    let cos_min_angle = params.min_angle_deg.to_radians().cos();
-    let index = EdgeIndex::new(triangles);
-    let (degree, sharp_edges) = sharp_graph(&index, triangles, positions, cos_sharp);
+    };
     let mut sharp_of: Vec<Vec<u32>> = vec![Vec::new(); positions.len()];
     for &(x, y) in &sharp_edges {
         sharp_of[x as usize].push(y);
