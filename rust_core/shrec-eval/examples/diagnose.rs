@@ -397,10 +397,7 @@ fn print_planes(
     for p in &planes {
         let w: Vec<f64> = (0..3).map(|t| p.gradient[t] / s[t]).collect();
         let len = w.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let gg: f64 = p.gradient.iter().map(|x| x * x).sum();
-        let foot: Vec<f64> = (0..3)
-            .map(|t| p.position[t] - p.offset * p.gradient[t] / gg)
-            .collect();
+        let foot = p.foot();
         println!(
             "  plane at {:?} n ({:.2},{:.2},{:.2}) foot ({:.2},{:.2},{:.2}) value {:.3}",
             p.position,

@@ -19,7 +19,7 @@
 //! from the corner on one of them, moves onto their meeting point.
 
 use crate::crease_repair::{is_sharp, sharp_graph, CreaseRepairParams};
-use crate::flip::{min_angle_cos, EdgeIndex};
+use crate::flip::{spoils_triangle, EdgeIndex};
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
 use nalgebra::{Matrix3, Vector3};
@@ -220,16 +220,7 @@ fn try_snap(
         if new[0] == new[1] || new[1] == new[2] || new[0] == new[2] {
             continue;
         }
-        let (before, after) = (
-            tn(old),
-            normal(pos_after(new[0]), pos_after(new[1]), pos_after(new[2])),
-        );
-        if dot(before, after) <= 0.0 {
-            return None;
-        }
-        let q_old = min_angle_cos(p(old[0]), p(old[1]), p(old[2]));
-        let q_new = min_angle_cos(pos_after(new[0]), pos_after(new[1]), pos_after(new[2]));
-        if q_new > cos_min_angle && q_new > q_old {
+        if spoils_triangle(old.map(p), new.map(pos_after), cos_min_angle) {
             return None;
         }
         changed.push(new);
@@ -349,22 +340,11 @@ pub fn place_misplaced_corners(
         if misses {
             continue;
         }
-        let at = |u: u32, moved: bool| {
-            if moved && u as usize == v {
-                corner
-            } else {
-                positions[u as usize]
-            }
-        };
+        let old = |u: u32| positions[u as usize];
+        let new = |u: u32| if u as usize == v { corner } else { old(u) };
         let acceptable = star[v].iter().all(|&t| {
             let tri = triangles[t];
-            let (a, b, c) = (at(tri[0], false), at(tri[1], false), at(tri[2], false));
-            let (a2, b2, c2) = (at(tri[0], true), at(tri[1], true), at(tri[2], true));
-            let turned = dot(normal(a, b, c), normal(a2, b2, c2)) <= 0.0;
-            let q_old = min_angle_cos(a, b, c);
-            let q_new = min_angle_cos(a2, b2, c2);
-            let new_sliver = q_new > cos_min_angle && q_new > q_old;
-            !(turned || new_sliver)
+            !spoils_triangle(tri.map(old), tri.map(new), cos_min_angle)
         });
         if acceptable {
             positions[v] = corner;

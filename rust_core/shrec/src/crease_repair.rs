@@ -45,7 +45,7 @@
 //! went from 17 to 86 degrees; with a 30 degree guard three anisotropic
 //! Flange volumes kept 2 to 3 degree errors the repair removes at 60.
 
-use crate::flip::{apex, cos_between, min_angle_cos, EdgeIndex};
+use crate::flip::{apex, cos_between, min_angle_cos, spoils_triangle, EdgeIndex};
 use crate::mesh::FeatureKind;
 use crate::vec3::{add, triangle_normal as normal, V3 as V};
 use serde::{Deserialize, Serialize};
@@ -534,11 +534,7 @@ pub fn collapse_spurious_vertices(
                     continue;
                 }
                 let new = t.map(|x| if x == s { n } else { x });
-                let (before, after) = (m.normal(t), m.normal(new));
-                let turned = cos_between(before, after).is_none_or(|c| c <= 0.0);
-                let q_old = min_angle_cos(p(t[0]), p(t[1]), p(t[2]));
-                let q_new = min_angle_cos(p(new[0]), p(new[1]), p(new[2]));
-                if turned || (q_new > cos_min_angle && q_new > q_old) {
+                if spoils_triangle(t.map(p), new.map(p), cos_min_angle) {
                     ok = false;
                     break;
                 }

@@ -77,6 +77,20 @@ pub(crate) fn cos_between(u: V, w: V) -> Option<f64> {
     (n > 0.0).then(|| dot(u, w) / n)
 }
 
+/// True when a triangle whose corners move from `old` to `new` turns over
+/// (or degenerates), or gets a smallest angle under the limit whose cosine
+/// is `cos_min_angle` and that it did not have: what the mesh repairs refuse.
+pub(crate) fn spoils_triangle(old: [V; 3], new: [V; 3], cos_min_angle: f64) -> bool {
+    let (before, after) = (
+        normal(old[0], old[1], old[2]),
+        normal(new[0], new[1], new[2]),
+    );
+    let turned = cos_between(before, after).is_none_or(|c| c <= 0.0);
+    let q_old = min_angle_cos(old[0], old[1], old[2]);
+    let q_new = min_angle_cos(new[0], new[1], new[2]);
+    turned || (q_new > cos_min_angle && q_new > q_old)
+}
+
 /// The vertex of `tri` that is not `a` or `b`.
 pub(crate) fn apex(tri: [u32; 3], a: u32, b: u32) -> u32 {
     tri.into_iter()

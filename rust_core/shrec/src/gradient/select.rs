@@ -61,6 +61,16 @@ impl GradientPlane {
         g[0] * (x[0] - v[0]) + g[1] * (x[1] - v[1]) + g[2] * (x[2] - v[2]) + self.offset
     }
 
+    /// The plane's point nearest its grid vertex, v - (s_v - sigma) g / |g|^2,
+    /// in the plane's own coordinates: for the distance-like fields of exact
+    /// data, v's nearest surface point, where the plane is tangent.
+    #[inline]
+    pub fn foot(&self) -> [f64; 3] {
+        let g = self.gradient;
+        let gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        std::array::from_fn(|t| self.position[t] - self.offset * g[t] / gg)
+    }
+
     /// True when the plane meets the axis-aligned box with centre `centre`
     /// and half width `half` on every axis. The plane's linear function takes
     /// its extreme values over the box at corners, value(centre) +- half *

@@ -41,9 +41,7 @@ fn normal_and_foot(p: &GradientPlane) -> Option<([f64; 3], [f64; 3])> {
         return None;
     }
     let len = gg.sqrt();
-    let n = p.gradient.map(|g| g / len);
-    let foot = std::array::from_fn(|t| p.position[t] - p.offset * p.gradient[t] / gg);
-    Some((n, foot))
+    Some((p.gradient.map(|g| g / len), p.foot()))
 }
 
 /// The point of `face`'s plane nearest `c` within the box `[lo, hi]`, if the

@@ -106,9 +106,8 @@ fn nearest_foot_planes(
         return None;
     }
     let distance = |q: &GradientPlane| {
-        let gg = dot(q.gradient, q.gradient);
-        let d: [f64; 3] =
-            std::array::from_fn(|t| q.position[t] - q.offset * q.gradient[t] / gg - p[t]);
+        let f = q.foot();
+        let d: [f64; 3] = std::array::from_fn(|t| f[t] - p[t]);
         dot(d, d).sqrt()
     };
     let distances: Vec<f64> = planes.iter().map(distance).collect();
