@@ -42,6 +42,51 @@ fn main() {
     println!("{:?}", ex.stats);
     let scan = shrec::scan::CubeScan::new(&g.volume, g.isovalue);
     let polys = shrec::dual::quads(&g.volume, &scan, &tr.dual);
+    // components: the cubes of every isosurface component but the largest
+    // (a tip finer than the grid makes one of its own).
+    if args.iter().any(|a| a == "components") {
+        let n = tr.dual.vertex_cube.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(p: &mut [usize], x: usize) -> usize {
+            let mut r = x;
+            while p[r] != r {
+                r = p[r];
+            }
+            let mut y = x;
+            while p[y] != r {
+                let z = p[y];
+                p[y] = r;
+                y = z;
+            }
+            r
+        }
+        for q in &polys {
+            for k in 1..4 {
+                let (a, b) = (
+                    find(&mut parent, q[0] as usize),
+                    find(&mut parent, q[k] as usize),
+                );
+                if a != b {
+                    parent[a] = b;
+                }
+            }
+        }
+        let mut comps: HashMap<usize, Vec<u32>> = HashMap::new();
+        for v in 0..n {
+            let r = find(&mut parent, v);
+            comps.entry(r).or_default().push(v as u32);
+        }
+        let mut sizes: Vec<_> = comps.values().collect();
+        sizes.sort_by_key(|c| c.len());
+        for c in sizes.iter().take(sizes.len().saturating_sub(1)) {
+            let cubes: Vec<[usize; 3]> = c
+                .iter()
+                .map(|&v| grid.cube_coords(scan.active[tr.dual.vertex_cube[v as usize] as usize]))
+                .collect();
+            println!("component of {} vertices: {:?}", c.len(), cubes);
+        }
+        println!("{} components", sizes.len());
+    }
     let positions: Vec<[f32; 3]> = tr
         .unit_positions
         .iter()

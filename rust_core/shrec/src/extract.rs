@@ -11,6 +11,7 @@ use crate::isovert::{
     compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
     locate_isovertices, recompute_after_selection, IsovertParams,
 };
+use crate::lost_corners::{collapse_quads, reattach_lost_corners};
 use crate::marching_cubes::marching_cubes;
 use crate::merge::{merge, merge_mergesharp, MergeInput, MergeParams};
 use crate::mesh::FeatureKind;
@@ -168,6 +169,9 @@ pub struct Stats {
     /// Edge vertices where three chains meet moved onto their corner
     /// ([`crate::corner_snap::place_misplaced_corners`]).
     pub placed_corners: usize,
+    /// Corners placed on a neighbouring vertex because their own vertex
+    /// lost every triangle ([`crate::lost_corners`]).
+    pub lost_corners: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
     /// Pairs of opposite triangles on the same vertices removed
@@ -463,18 +467,33 @@ fn sharp(
     stages.stats.merged_cubes = merged.iter().filter(|&&m| m).count();
     stages.done("merging", 0.8)?;
 
-    let (vertex_map, mut unit_positions, mut kinds) = collapse(&dv, &isov, &map, &unmerged);
+    let (mut vertex_map, mut unit_positions, mut kinds) = collapse(&dv, &isov, &map, &unmerged);
     let mut positions: Vec<[f64; 3]> = unit_positions
         .iter()
         .map(|&p| grid.grid_to_world(p))
         .collect();
-    let polys: Vec<[u32; 4]> = quads(volume, scan, &dv)
-        .into_iter()
-        .map(|q| q.map(|v| vertex_map[v as usize]))
-        .collect();
-    let mut triangles = triangulate(&polys, &positions, !face_positive);
+    let full_quads = quads(volume, scan, &dv);
+    let mut triangles = collapse_quads(&full_quads, &vertex_map, &positions, !face_positive);
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
+        if let Some(r) = reattach_lost_corners(
+            grid,
+            scan,
+            &dv,
+            &isov,
+            &selection,
+            &map,
+            &full_quads,
+            &mut vertex_map,
+            &triangles,
+            &positions,
+            &kinds,
+            !face_positive,
+        ) {
+            triangles = r.triangles;
+            stages.stats.removed_fins = r.removed_fins;
+            stages.stats.lost_corners = r.corners;
+        }
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
         // The tangent plane of each unmerged vertex of a single-vertex cube
         // (a cube with several vertices has no one plane).

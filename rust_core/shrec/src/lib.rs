@@ -17,6 +17,7 @@ pub mod flip;
 pub mod gradient;
 pub mod grid;
 pub mod isovert;
+pub mod lost_corners;
 pub mod marching_cubes;
 pub mod merge;
 pub mod mesh;

@@ -115,6 +115,127 @@ fn a_rotated_box_keeps_its_eight_corners() {
     }
 }
 
+/// An axis-aligned cube of half-size `h` turned by `turn` radians about the
+/// diagonal (1, 1, 1), with the corner on that diagonal `back` units beyond
+/// a grid vertex: the corner is sharper than the grid, so that vertex is
+/// the only one inside around the tip, a closed component of the surface of
+/// its own. Returns the volume, its exact gradients and the tip.
+fn tipped_cube(
+    n: usize,
+    spacing: [f64; 3],
+    turn: f64,
+    back: f64,
+    h: f64,
+) -> (Volume, Gradients, [f64; 3]) {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    // Rodrigues' rotation about the unit diagonal.
+    let k = [1.0 / 3f64.sqrt(); 3];
+    let (sin, cos) = turn.sin_cos();
+    let frame = [0, 1, 2].map(|a| {
+        let mut e = [0.0; 3];
+        e[a] = 1.0;
+        let cr = [
+            k[1] * e[2] - k[2] * e[1],
+            k[2] * e[0] - k[0] * e[2],
+            k[0] * e[1] - k[1] * e[0],
+        ];
+        [0, 1, 2].map(|i| e[i] * cos + cr[i] * sin + k[i] * dot(k, e) * (1.0 - cos))
+    });
+    let dims = [0, 1, 2].map(|a| ((n - 1) as f64 / spacing[a]).floor() as usize + 1);
+    let g = Grid::new(dims, spacing, [0.0; 3]).unwrap();
+    let inside = g.position(dims[0] / 2 + 3, dims[1] / 2 + 3, dims[2] / 2 + 3);
+    let tip = inside.map(|x| x + back * k[0]);
+    let c = [0, 1, 2].map(|t| tip[t] - h * (frame[0][t] + frame[1][t] + frame[2][t]));
+    let mut vals = Vec::new();
+    let mut grads = Vec::new();
+    for kk in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let p = g.position(i, j, kk);
+                let q = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                let comps = [0, 1, 2].map(|a| dot(q, frame[a]).abs() - h);
+                let m = (0..3)
+                    .max_by(|&a, &b| comps[a].total_cmp(&comps[b]))
+                    .unwrap();
+                let s = dot(q, frame[m]).signum();
+                vals.push(comps[m] as f32);
+                grads.push(frame[m].map(|x| (s * x) as f32));
+            }
+        }
+    }
+    (
+        Volume::new(g, vals).unwrap(),
+        Gradients::new(&g, grads).unwrap(),
+        tip,
+    )
+}
+
+/// Grid vertices inside whose six neighbours are all outside.
+fn lone_inside_vertices(vol: &Volume) -> usize {
+    let [nx, ny, nz] = vol.grid().dims();
+    let mut n = 0;
+    for k in 1..nz - 1 {
+        for j in 1..ny - 1 {
+            for i in 1..nx - 1 {
+                let out = |a: usize, b: usize, c: usize| vol.value(a, b, c) >= 0.0;
+                n += usize::from(
+                    !out(i, j, k)
+                        && out(i - 1, j, k)
+                        && out(i + 1, j, k)
+                        && out(i, j - 1, k)
+                        && out(i, j + 1, k)
+                        && out(i, j, k - 1)
+                        && out(i, j, k + 1),
+                );
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn a_corner_sharper_than_the_grid_keeps_its_vertex() {
+    // Turned by 1 radian and by 60 degrees, 0.3 beyond a grid vertex: at
+    // spacing 1 the corner cube holds only the tip's own component, and the
+    // faces meet at three unmerged vertices beside it; at 1, 1, 2.5 at none,
+    // and the nearest edge vertex takes the corner. Without the reattachment
+    // both meshes have 7 corners.
+    for (spacing, turn) in [
+        ([1.0; 3], 1.0),
+        ([1.0, 1.0, 2.5], std::f64::consts::FRAC_PI_3),
+    ] {
+        let (vol, grad, tip) = tipped_cube(30, spacing, turn, 0.3, 6.0);
+        assert_eq!(lone_inside_vertices(&vol), 1, "{spacing:?}");
+        let p = Params {
+            isovalue: 0.0,
+            ..Params::default()
+        };
+        let ex = extract(&vol, Some(&grad), &p, &mut NoProgress).unwrap();
+        assert_eq!(ex.stats.lost_corners, 1, "{spacing:?}");
+        let m = &ex.mesh;
+        assert!(closed_and_oriented(m), "{spacing:?}");
+        let kinds = m.feature_kind.as_ref().unwrap();
+        let corners: Vec<[f32; 3]> = m
+            .positions
+            .iter()
+            .zip(kinds)
+            .filter(|(_, k)| **k == FeatureKind::Corner)
+            .map(|(p, _)| *p)
+            .collect();
+        assert_eq!(corners.len(), 8, "{spacing:?}");
+        let d = corners
+            .iter()
+            .map(|p| {
+                (0..3)
+                    .map(|a| (f64::from(p[a]) - tip[a]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-3, "{spacing:?}: tip missed by {d}");
+    }
+}
+
 #[test]
 fn same_bytes_with_one_and_two_threads() {
     let (vol, grad, _) = rotated_box(30, [1.0; 3]);
