@@ -7,16 +7,22 @@ use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{evaluate, EvalOptions, Report};
 
 fn shrec_report(family: Family, seed: u64) -> Report {
-    let g = generate(family, seed, [1.0; 3]).unwrap();
+    shrec_report_at(family, seed, [1.0; 3])
+}
+
+fn shrec_report_at(family: Family, seed: u64, spacing: [f64; 3]) -> Report {
+    let g = generate(family, seed, spacing).unwrap();
     let params = Params {
         isovalue: g.isovalue,
         method: Method::Shrec,
         ..Params::default()
     };
     let ex = extract(&g.volume, Some(&g.gradients), &params, &mut NoProgress).unwrap();
-    let ideal = g.instance.ideal_mesh(DEFAULT_IDEAL_RESOLUTION);
+    let finest = spacing.iter().copied().fold(f64::INFINITY, f64::min);
+    let ideal = g.instance.ideal_mesh(DEFAULT_IDEAL_RESOLUTION * finest);
     let opts = EvalOptions {
         bounds: Some(g.volume.grid().bounds()),
+        cube_size: finest,
         expected_corners: Some(family.expected_corners()),
         ..EvalOptions::default()
     };
@@ -55,4 +61,23 @@ fn twocubes_corners_are_single_vertices() {
     assert_eq!(r.degree_errors, 0);
     let angle = r.angle_distance_oriented_deg.unwrap();
     assert!(angle < 1.0, "angle distance {angle}");
+}
+
+#[test]
+fn twocubes_corners_thinner_than_a_cube_keep_their_vertex() {
+    // At 1, 1, 2.5 spacing, seed 1 has a corner whose tip holds a grid
+    // vertex of its own (a closed component of 8 dual vertices), seed 11 a
+    // corner cube reaching only a cap between two chains; both corners lost
+    // every triangle in the collapse, and seed 1's next corner had its third
+    // chain across a quadrilateral diagonal (angle distances were 41.4 and
+    // 51.8 degrees).
+    for seed in [1, 11] {
+        let r = shrec_report_at(Family::TwoCubes, seed, [1.0, 1.0, 2.5]);
+        let what = format!("twocubes aniso {seed}");
+        assert_clean(&r, &what);
+        assert_eq!(r.sharp_vertices_degree_3, 20, "{what}");
+        assert_eq!(r.degree_errors, 0, "{what}");
+        let angle = r.angle_distance_oriented_deg.unwrap();
+        assert!(angle < 5.0, "{what}: angle distance {angle}");
+    }
 }

@@ -19,7 +19,8 @@
 //! Two local operations repair it, both only when they strictly lower the
 //! number of vertices out of place in the sharp-edge graph (an edge vertex
 //! without exactly two sharp edges, a smooth vertex with one or more than
-//! two; corners are free), and never leaving a fold:
+//! two, a corner vertex with fewer than three: a 0D feature is where three
+//! or more faces meet), and never leaving a fold:
 //! - [`flip_spurious_sharp_edges`]: flip a sharp edge when the new edge does
 //!   not exist yet and the new pair is neither folded nor turned against the
 //!   old pair, ties broken by the number of sharp edges at smooth vertices;
@@ -35,6 +36,14 @@
 //! operation lowers a count, so the sweeps end; vertices and edges are
 //! visited in a fixed order, so the result does not depend on the number of
 //! threads.
+//!
+//! Counting corners with fewer than three sharp edges as out of place, and
+//! letting a flip leave a 90-degree pair ([`CreaseRepairParams::max_pair_turn_deg`]),
+//! took anisotropic TwoCubes seed 1 from 31.3 to 0.0 degrees of angle
+//! distance: the third chain of a corner lay across a quadrilateral
+//! diagonal, and the flip that restores it leaves the two faces of a
+//! concave 90-degree edge, whose normals were a hair over 90 degrees apart;
+//! no other volume of the full suite changed.
 //!
 //! Measured on the full suite with exact gradients (shrec only, against the
 //! same code without the repair): anisotropic volumes without degree errors
@@ -71,6 +80,11 @@ pub struct CreaseRepairParams {
     /// vertices next to a feature may belong to the other face, and the
     /// guard is there against triangles turned across the surface.
     pub max_normal_deviation_deg: f64,
+    /// A flip may not leave its two new triangles with normals further apart
+    /// than this (degrees): a fold. 120, the normals of the sharpest
+    /// benchmark feature (a 60 degree dihedral); the flip that puts a
+    /// 90-degree concave edge of TwoCubes in place at a corner must pass.
+    pub max_pair_turn_deg: f64,
     /// Sweeps over the candidate edges; each sweep only looks at edges next to
     /// a flip of the previous one.
     pub max_sweeps: usize,
@@ -83,6 +97,7 @@ impl Default for CreaseRepairParams {
             sharp_dihedral_deg: SHARP_DIHEDRAL_DEG,
             min_angle_deg: 5.0,
             max_normal_deviation_deg: 60.0,
+            max_pair_turn_deg: 120.0,
             max_sweeps: 8,
         }
     }
@@ -102,12 +117,13 @@ pub(crate) fn is_sharp(n: V, m: V, cos_sharp: f64) -> bool {
 }
 
 /// A vertex out of place in the sharp-edge graph: an edge vertex not on one
-/// chain, a smooth vertex at the end of one or at a branch.
+/// chain, a smooth vertex at the end of one or at a branch, a corner vertex
+/// where fewer than three chains meet.
 pub(crate) fn out_of_place(kind: FeatureKind, sharp_degree: u32) -> bool {
     match kind {
         FeatureKind::Smooth => sharp_degree != 0 && sharp_degree != 2,
         FeatureKind::Edge => sharp_degree != 2,
-        FeatureKind::Corner => false,
+        FeatureKind::Corner => sharp_degree < 3,
     }
 }
 
@@ -197,6 +213,7 @@ pub fn flip_spurious_sharp_edges(
     let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
     let cos_sharp = params.cos_sharp();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    let cos_pair_turn = params.max_pair_turn_deg.to_radians().cos();
     let mut index = EdgeIndex::new(triangles);
     let p = |v: u32| positions[v as usize];
     let tri_normal = |t: [u32; 3]| normal(p(t[0]), p(t[1]), p(t[2]));
@@ -246,7 +263,10 @@ pub fn flip_spurious_sharp_edges(
                 let (m1, m2) = (tri_normal(new1), tri_normal(new2));
                 let old_sum = add(n1, n2);
                 let faces_on = |m: V| cos_between(m, old_sum).is_some_and(|x| x > 0.0);
-                if !faces_on(m1) || !faces_on(m2) || cos_between(m1, m2).is_none_or(|x| x < 0.0) {
+                if !faces_on(m1)
+                    || !faces_on(m2)
+                    || cos_between(m1, m2).is_none_or(|x| x < cos_pair_turn)
+                {
                     continue;
                 }
                 let old_quality =
@@ -613,6 +633,20 @@ mod tests {
             let c = pos[t[0] as usize];
             assert!(dot(n, sub(c, [0.5; 3])) > 0.0);
         }
+    }
+
+    #[test]
+    fn a_corner_needs_three_chains() {
+        // A 0D feature is where three or more faces meet: a corner vertex
+        // with two sharp edges is a chain passing a misplaced corner.
+        assert!(out_of_place(FeatureKind::Corner, 0));
+        assert!(out_of_place(FeatureKind::Corner, 2));
+        assert!(!out_of_place(FeatureKind::Corner, 3));
+        assert!(!out_of_place(FeatureKind::Corner, 4));
+        assert!(out_of_place(FeatureKind::Edge, 3));
+        assert!(!out_of_place(FeatureKind::Edge, 2));
+        assert!(!out_of_place(FeatureKind::Smooth, 0));
+        assert!(out_of_place(FeatureKind::Smooth, 1));
     }
 
     /// Neither repair changes anything.
