@@ -15,8 +15,11 @@
 //!
 //! Those vertices are the corner: they are mapped to it as if merged, and
 //! the quadrilaterals are collapsed and triangulated again. Kept only when
-//! every edge of the mesh still has exactly one triangle each way; otherwise
-//! the nearest vertex alone is tried, then nothing.
+//! the corner has triangles again and every edge of the mesh still has
+//! exactly one triangle each way; otherwise the nearest of them alone is
+//! tried, then the nearest vertex the cubes around were merged into (on
+//! 1, 1, 2.5 grids all of them can belong to the chains leading to the
+//! corner), then nothing.
 
 use crate::collapse::remove_opposite_pairs;
 use crate::dual::{triangulate, DualVertices};
@@ -55,7 +58,7 @@ fn edges_manifold(triangles: &[[u32; 3]]) -> bool {
 }
 
 /// The vertices that may stand in for a lost corner in active cube `s`,
-/// nearest to `at` (world) first: the unmerged vertices with triangles in
+/// nearest to its location first: the unmerged vertices with triangles in
 /// the cubes sharing a grid vertex with `s`, and the (merged) vertices those
 /// cubes' other vertices map to, not corners themselves.
 struct Candidates {
@@ -77,36 +80,22 @@ fn candidates(
 ) -> Candidates {
     let rep = dv.first_vertex[s];
     let at = positions[rep as usize];
-    let dims = grid.cube_dims();
-    let c = grid.cube_coords(scan.active[s]);
     let mut unmerged: Vec<(f64, u32)> = Vec::new();
     let mut mapped: Vec<(f64, u32)> = Vec::new();
     let distance = |v: u32| -> f64 {
         let p = positions[v as usize];
         (0..3).map(|k| (p[k] - at[k]).powi(2)).sum()
     };
-    for dz in -1i64..=1 {
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let n = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                if (0..3).any(|k| n[k] < 0 || n[k] >= dims[k] as i64) {
-                    continue;
-                }
-                let cube = grid.cube_index(n[0] as usize, n[1] as usize, n[2] as usize);
-                let Some(a) = scan.active_index(cube) else {
-                    continue;
-                };
-                for v in dv.vertices_of(a) {
-                    let m = vertex_map[v as usize];
-                    if !used.contains(&m) || m == rep {
-                        continue;
-                    }
-                    if map.vertex_target[v as usize].is_none() {
-                        unmerged.push((distance(m), m));
-                    } else if kinds[m as usize] != FeatureKind::Corner {
-                        mapped.push((distance(m), m));
-                    }
-                }
+    for (a, _) in scan.active_around(grid, grid.cube_coords(scan.active[s])) {
+        for v in dv.vertices_of(a) {
+            let m = vertex_map[v as usize];
+            if !used.contains(&m) || m == rep {
+                continue;
+            }
+            if map.vertex_target[v as usize].is_none() {
+                unmerged.push((distance(m), m));
+            } else if kinds[m as usize] != FeatureKind::Corner {
+                mapped.push((distance(m), m));
             }
         }
     }

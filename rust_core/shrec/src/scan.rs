@@ -56,6 +56,29 @@ impl CubeScan {
         Self { configs, active }
     }
 
+    /// The active cubes among `c` and the 26 cubes sharing a grid vertex
+    /// with it, as (active index, cube coordinates), x fastest.
+    pub fn active_around<'a>(
+        &'a self,
+        grid: &'a Grid,
+        c: [usize; 3],
+    ) -> impl Iterator<Item = (usize, [usize; 3])> + 'a {
+        let dims = grid.cube_dims();
+        (0..27).filter_map(move |k| {
+            let d = [k % 3, (k / 3) % 3, k / 9];
+            let mut q = [0usize; 3];
+            for t in 0..3 {
+                let x = (c[t] + d[t]).checked_sub(1)?;
+                if x >= dims[t] {
+                    return None;
+                }
+                q[t] = x;
+            }
+            self.active_index(grid.cube_index(q[0], q[1], q[2]))
+                .map(|a| (a, q))
+        })
+    }
+
     /// Index of cube `cube` in the active list, if it is active.
     #[inline]
     pub fn active_index(&self, cube: usize) -> Option<usize> {

@@ -5,29 +5,12 @@ use shrec::{
 };
 use std::collections::HashMap;
 
-/// A box of half-sizes `h` in a rotated frame: the L-infinity distance in
-/// that frame, with its exact gradient (zero at ties, as reference data has it).
-fn rotated_box(n: usize, spacing: [f64; 3]) -> (Volume, Gradients, Vec<[f64; 3]>) {
-    let d = |v: [f64; 3]| {
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        [v[0] / l, v[1] / l, v[2] / l]
-    };
-    let e0 = d([3.0, 1.0, -2.0]);
-    let t = d([1.0, -4.0, 1.0]);
+/// The box of half-sizes `h` along the orthonormal `frame`, centred at `c`,
+/// sampled on `g`: the L-infinity distance in that frame, with its exact
+/// gradient (zero at ties, as reference data has it).
+fn sampled_box(g: Grid, frame: [[f64; 3]; 3], c: [f64; 3], h: [f64; 3]) -> (Volume, Gradients) {
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let k = dot(t, e0);
-    let e1 = d([t[0] - k * e0[0], t[1] - k * e0[1], t[2] - k * e0[2]]);
-    let e2 = [
-        e0[1] * e1[2] - e0[2] * e1[1],
-        e0[2] * e1[0] - e0[0] * e1[2],
-        e0[0] * e1[1] - e0[1] * e1[0],
-    ];
-    let frame = [e0, e1, e2];
-    let h = [9.3, 7.1, 8.2];
-    let dims = [0, 1, 2].map(|a| ((n - 1) as f64 / spacing[a]).floor() as usize + 1);
-    let g = Grid::new(dims, spacing, [0.0; 3]).unwrap();
-    let c = g.center();
-    let c = [c[0] + 0.31, c[1] - 0.17, c[2] + 0.23];
+    let dims = g.dims();
     let mut vals = Vec::new();
     let mut grads = Vec::new();
     for kk in 0..dims[2] {
@@ -51,13 +34,40 @@ fn rotated_box(n: usize, spacing: [f64; 3]) -> (Volume, Gradients, Vec<[f64; 3]>
         }
     }
     let gr = Gradients::new(&g, grads).unwrap();
+    (Volume::new(g, vals).unwrap(), gr)
+}
+
+/// A box of half-sizes `h` in a rotated frame: the L-infinity distance in
+/// that frame, with its exact gradient (zero at ties, as reference data has it).
+fn rotated_box(n: usize, spacing: [f64; 3]) -> (Volume, Gradients, Vec<[f64; 3]>) {
+    let d = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / l, v[1] / l, v[2] / l]
+    };
+    let e0 = d([3.0, 1.0, -2.0]);
+    let t = d([1.0, -4.0, 1.0]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let k = dot(t, e0);
+    let e1 = d([t[0] - k * e0[0], t[1] - k * e0[1], t[2] - k * e0[2]]);
+    let e2 = [
+        e0[1] * e1[2] - e0[2] * e1[1],
+        e0[2] * e1[0] - e0[0] * e1[2],
+        e0[0] * e1[1] - e0[1] * e1[0],
+    ];
+    let frame = [e0, e1, e2];
+    let h = [9.3, 7.1, 8.2];
+    let dims = [0, 1, 2].map(|a| ((n - 1) as f64 / spacing[a]).floor() as usize + 1);
+    let g = Grid::new(dims, spacing, [0.0; 3]).unwrap();
+    let c = g.center();
+    let c = [c[0] + 0.31, c[1] - 0.17, c[2] + 0.23];
+    let (vol, gr) = sampled_box(g, frame, c, h);
     let corners = (0..8)
         .map(|b: usize| {
             let sign = |a: usize| if (b >> a) & 1 == 1 { 1.0 } else { -1.0 };
             [0, 1, 2].map(|t| c[t] + (0..3).map(|a| sign(a) * h[a] * frame[a][t]).sum::<f64>())
         })
         .collect();
-    (Volume::new(g, vals).unwrap(), gr, corners)
+    (vol, gr, corners)
 }
 
 fn shrec(vol: &Volume, grad: &Gradients) -> Mesh {
@@ -68,6 +78,31 @@ fn shrec(vol: &Volume, grad: &Gradients) -> Mesh {
         ..Params::default()
     };
     extract(vol, Some(grad), &p, &mut NoProgress).unwrap().mesh
+}
+
+/// Positions of the mesh's corner vertices.
+fn corner_positions(m: &Mesh) -> Vec<[f32; 3]> {
+    let kinds = m.feature_kind.as_ref().unwrap();
+    assert_eq!(kinds.len(), m.num_vertices());
+    m.positions
+        .iter()
+        .zip(kinds)
+        .filter(|(_, k)| **k == FeatureKind::Corner)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+/// Distance from `t` to the nearest of `points`.
+fn nearest(points: &[[f32; 3]], t: [f64; 3]) -> f64 {
+    points
+        .iter()
+        .map(|p| {
+            (0..3)
+                .map(|a| (f64::from(p[a]) - t[a]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Every undirected edge in exactly two triangles, traversed both ways.
@@ -88,29 +123,14 @@ fn a_rotated_box_keeps_its_eight_corners() {
         let (vol, grad, truth) = rotated_box(36, spacing);
         let m = shrec(&vol, &grad);
         assert!(closed_and_oriented(&m), "{spacing:?}");
-        let kinds = m.feature_kind.as_ref().unwrap();
-        assert_eq!(kinds.len(), m.num_vertices());
-        let corners: Vec<[f32; 3]> = m
-            .positions
-            .iter()
-            .zip(kinds)
-            .filter(|(_, k)| **k == FeatureKind::Corner)
-            .map(|(p, _)| *p)
-            .collect();
+        let corners = corner_positions(&m);
         assert_eq!(corners.len(), 8, "{spacing:?}");
         // Each on its own true corner of the box.
         for t in &truth {
-            let d = corners
-                .iter()
-                .map(|p| {
-                    (0..3)
-                        .map(|a| (f64::from(p[a]) - t[a]).powi(2))
-                        .sum::<f64>()
-                        .sqrt()
-                })
-                .fold(f64::INFINITY, f64::min);
+            let d = nearest(&corners, *t);
             assert!(d < 1e-3, "{spacing:?}: corner {t:?} missed by {d}");
         }
+        let kinds = m.feature_kind.as_ref().unwrap();
         assert!(kinds.contains(&FeatureKind::Edge));
     }
 }
@@ -146,28 +166,8 @@ fn tipped_cube(
     let inside = g.position(dims[0] / 2 + 3, dims[1] / 2 + 3, dims[2] / 2 + 3);
     let tip = inside.map(|x| x + back * k[0]);
     let c = [0, 1, 2].map(|t| tip[t] - h * (frame[0][t] + frame[1][t] + frame[2][t]));
-    let mut vals = Vec::new();
-    let mut grads = Vec::new();
-    for kk in 0..dims[2] {
-        for j in 0..dims[1] {
-            for i in 0..dims[0] {
-                let p = g.position(i, j, kk);
-                let q = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-                let comps = [0, 1, 2].map(|a| dot(q, frame[a]).abs() - h);
-                let m = (0..3)
-                    .max_by(|&a, &b| comps[a].total_cmp(&comps[b]))
-                    .unwrap();
-                let s = dot(q, frame[m]).signum();
-                vals.push(comps[m] as f32);
-                grads.push(frame[m].map(|x| (s * x) as f32));
-            }
-        }
-    }
-    (
-        Volume::new(g, vals).unwrap(),
-        Gradients::new(&g, grads).unwrap(),
-        tip,
-    )
+    let (vol, gr) = sampled_box(g, frame, c, [h; 3]);
+    (vol, gr, tip)
 }
 
 /// Grid vertices inside whose six neighbours are all outside.
@@ -214,24 +214,9 @@ fn a_corner_sharper_than_the_grid_keeps_its_vertex() {
         assert_eq!(ex.stats.lost_corners, 1, "{spacing:?}");
         let m = &ex.mesh;
         assert!(closed_and_oriented(m), "{spacing:?}");
-        let kinds = m.feature_kind.as_ref().unwrap();
-        let corners: Vec<[f32; 3]> = m
-            .positions
-            .iter()
-            .zip(kinds)
-            .filter(|(_, k)| **k == FeatureKind::Corner)
-            .map(|(p, _)| *p)
-            .collect();
+        let corners = corner_positions(m);
         assert_eq!(corners.len(), 8, "{spacing:?}");
-        let d = corners
-            .iter()
-            .map(|p| {
-                (0..3)
-                    .map(|a| (f64::from(p[a]) - tip[a]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .fold(f64::INFINITY, f64::min);
+        let d = nearest(&corners, tip);
         assert!(d < 1e-3, "{spacing:?}: tip missed by {d}");
     }
 }

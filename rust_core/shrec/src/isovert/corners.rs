@@ -80,23 +80,11 @@ pub fn corners_to_containing_cubes(
 /// The active cube among the 26 neighbours of (inactive) cube `c` whose
 /// centre is closest to `p`, ties to the lower cube id.
 fn nearest_active(grid: &Grid, scan: &CubeScan, c: [usize; 3], p: [f64; 3]) -> Option<usize> {
-    let cd = grid.cube_dims();
     let mut best: Option<(f64, usize)> = None;
-    for dz in -1i64..=1 {
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                if (0..3).any(|t| q[t] < 0 || q[t] >= cd[t] as i64) {
-                    continue;
-                }
-                let q = q.map(|x| x as usize);
-                if let Some(a) = scan.active_index(grid.cube_index(q[0], q[1], q[2])) {
-                    let d = centre_distance(q, p);
-                    if best.is_none_or(|(bd, _)| d < bd) {
-                        best = Some((d, a));
-                    }
-                }
-            }
+    for (a, q) in scan.active_around(grid, c) {
+        let d = centre_distance(q, p);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, a));
         }
     }
     best.map(|(_, a)| a)
