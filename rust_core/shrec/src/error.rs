@@ -35,7 +35,9 @@ pub enum Error {
     EmptySurface { value: f64 },
     #[error("the mesh would have {count} vertices, more than 32-bit indices can address")]
     TooManyVertices { count: usize },
-    #[error("gradient neighbourhood {k} is not supported yet; use 3")]
+    #[error(
+        "gradient neighbourhood k = {k} is not supported: k must be 3, 5, 7 or 9 (section 11)"
+    )]
     UnsupportedNeighbourhood { k: usize },
     #[error("method {method} needs gradients: give a gradient volume on the same grid")]
     MissingGradients { method: &'static str },

@@ -143,23 +143,34 @@ fn gradient_planes_are_in_unit_grid_coordinates() {
 }
 
 #[test]
-fn larger_neighbourhoods_are_refused_for_now() {
+fn neighbourhoods_other_than_3_5_7_9_are_refused() {
     let (volume, gradients) = sample(unit_grid(4), |p| (p[0] - 1.5, [1.0, 0.0, 0.0]));
-    let e = GradientSelector::new(&volume, &gradients, 0.0, 5).unwrap_err();
-    assert_eq!(e, Error::UnsupportedNeighbourhood { k: 5 });
+    for k in [5, 7, 9] {
+        assert!(
+            GradientSelector::new(&volume, &gradients, 0.0, k).is_ok(),
+            "{k}"
+        );
+    }
+    let e = GradientSelector::new(&volume, &gradients, 0.0, 4).unwrap_err();
+    assert_eq!(e, Error::UnsupportedNeighbourhood { k: 4 });
     assert_eq!(
         e.to_string(),
-        "gradient neighbourhood 5 is not supported yet; use 3"
+        "gradient neighbourhood k = 4 is not supported: k must be 3, 5, 7 or 9 (section 11)"
     );
     let scan = CubeScan::new(&volume, 0.0);
-    let params = IsovertParams {
-        neighbourhood: 7,
-        ..IsovertParams::default()
+    let at = |k: usize| {
+        let params = IsovertParams {
+            neighbourhood: k,
+            ..IsovertParams::default()
+        };
+        compute_isovertices(&volume, &gradients, &scan, &params)
     };
     assert_eq!(
-        compute_isovertices(&volume, &gradients, &scan, &params).unwrap_err(),
-        Error::UnsupportedNeighbourhood { k: 7 }
+        at(11).unwrap_err(),
+        Error::UnsupportedNeighbourhood { k: 11 }
     );
+    // On a plane every neighbourhood finds the same smooth locations.
+    assert_eq!(at(7).unwrap(), at(3).unwrap());
 }
 
 #[test]

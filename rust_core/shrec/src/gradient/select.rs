@@ -17,11 +17,29 @@
 //! every side (the 2 x 2 x 2 box of section 9, in unit-grid terms as section
 //! 10.1 asks).
 //!
-//! Larger neighbourhoods (k = 5, 7, 9, for computed gradients with missing
-//! values) flood-fill through vertices without gradients; they are not
-//! implemented yet and [`GradientSelector::new`] refuses them with
-//! [`Error::UnsupportedNeighbourhood`]. The selector owns its scratch buffers
-//! so that the flood fill can add its own without changing the interface.
+//! For computed gradients, which are missing near sharp features, `k = 5, 7
+//! or 9` applies section 9's three tests to the vertices of the k x k x k
+//! subgrid of cubes centred on the cube (section 4's R_c^{k x k x k}, clipped
+//! to the grid, so (k + 1)^3 vertices at most):
+//!
+//! 1. the vertex ends an active edge of the subgrid;
+//! 2. its gradient is defined and its plane meets the same 2 x 2 x 2 box as for
+//!    k = 3 (section 9 fixes the box, not k);
+//! 3. (Figure 17) with Q the subgrid vertices without a gradient and Q_c the
+//!    cube's eight corners, let G' be the component of Q_c in the graph on
+//!    Q u Q_c with grid edges; the vertex is in Q_c or on the boundary of G'
+//!    (not in G', a grid neighbour of a vertex of G').
+//!
+//! When no vertex of Q is a grid neighbour of a corner, G' is Q_c and its
+//! boundary is the 24 outer vertices of the six facet neighbours: the k = 3
+//! vertex set. Test 1 is then still read on the subgrid's edges, so an outer
+//! vertex may also qualify through its edge leading away from the cube, which
+//! k = 3 (edges of the seven cubes only) does not look at.
+//!
+//! The algorithm notes, which settle the paper for this project, fill only
+//! through missing vertices that end an active edge, which keeps the fill
+//! near the surface: [`MissingRegion::NearSurface`], the default;
+//! [`MissingRegion::All`] is the paper's Q as written.
 
 use crate::cube::{corner_offset, edge_corners};
 use crate::error::{Error, Result};
@@ -83,20 +101,53 @@ impl GradientPlane {
     }
 }
 
+/// The neighbourhood sizes k of section 11 that the selector accepts: odd,
+/// at least 3 (the paper's condition) and at most 9, the largest the paper
+/// uses (CT data).
+pub const SUPPORTED_NEIGHBOURHOODS: [usize; 4] = [3, 5, 7, 9];
+
+/// Which vertices without a gradient the flood fill of section 9's third
+/// test (Figure 17) passes through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MissingRegion {
+    /// The paper's Q: every subgrid vertex whose gradient is undefined.
+    All,
+    /// The algorithm notes' reading (the default): only those that also end
+    /// an active edge of the subgrid, which keeps the fill near the surface.
+    #[default]
+    NearSurface,
+}
+
+/// Flood fill marks, one per subgrid vertex.
+const UNSEEN: u8 = 0;
+/// In V(G'), the component of the cube's corners.
+const IN_COMPONENT: u8 = 1;
+/// Looked at and not in V(G'): on its boundary, since only neighbours of
+/// V(G') are ever looked at.
+const OUTSIDE: u8 = 2;
+
 /// Selects gradient planes cube by cube (section 9). Create one per thread:
-/// it keeps scratch buffers between cubes.
+/// it keeps scratch buffers between cubes, sized for the largest subgrid up
+/// front, so selecting allocates nothing once `out` has grown.
 #[derive(Debug)]
 pub struct GradientSelector<'a> {
     volume: &'a Volume,
     gradients: &'a Gradients,
     isovalue: f64,
+    k: usize,
+    missing_region: MissingRegion,
     candidates: Vec<usize>,
+    /// Flood fill marks of the subgrid vertices (`UNSEEN`, ...), indexed by
+    /// `Subgrid::local`; (k + 1)^3 long for k > 3, empty for k = 3.
+    marks: Vec<u8>,
+    /// Flood fill work list of subgrid-local indices.
+    stack: Vec<usize>,
 }
 
 impl<'a> GradientSelector<'a> {
-    /// A selector for neighbourhood size `k`. Only `k = 3` (exact gradients)
-    /// is supported so far; any other value gives
-    /// [`Error::UnsupportedNeighbourhood`].
+    /// A selector for neighbourhood size `k` (section 11): 3 for exact
+    /// gradients, 5, 7 or 9 for gradients that may be missing. Any other
+    /// value gives [`Error::UnsupportedNeighbourhood`].
     pub fn new(
         volume: &'a Volume,
         gradients: &'a Gradients,
@@ -111,18 +162,50 @@ impl<'a> GradientSelector<'a> {
                 expected: volume.grid().num_vertices(),
             });
         }
+        let subgrid_vertices = if k == EXACT_GRADIENT_NEIGHBOURHOOD {
+            0
+        } else {
+            (k + 1).pow(3)
+        };
         Ok(Self {
             volume,
             gradients,
             isovalue,
-            candidates: Vec::with_capacity(64),
+            k,
+            missing_region: MissingRegion::default(),
+            // Every subgrid vertex enters the lists at most once.
+            candidates: Vec::with_capacity(subgrid_vertices.max(64)),
+            marks: vec![UNSEEN; subgrid_vertices],
+            stack: Vec::with_capacity(subgrid_vertices),
         })
+    }
+
+    /// Choose which missing vertices the third test of section 9 fills
+    /// through (k > 3 only; k = 3 has no fill).
+    pub fn with_missing_region(mut self, region: MissingRegion) -> Self {
+        self.missing_region = region;
+        self
+    }
+
+    /// The neighbourhood size k this selector was made for.
+    pub fn neighbourhood(&self) -> usize {
+        self.k
     }
 
     /// Replace the contents of `out` with the selected planes of cube `cube`
     /// (a cube id of the grid), sorted by vertex id, one per vertex even when
-    /// the vertex ends several active edges.
+    /// the vertex ends several active edges (section 9; the module docs say
+    /// which vertices each k considers).
     pub fn select(&mut self, cube: usize, out: &mut Vec<GradientPlane>) {
+        if self.k == EXACT_GRADIENT_NEIGHBOURHOOD {
+            self.select_exact(cube, out);
+        } else {
+            self.select_in_subgrid(cube, out);
+        }
+    }
+
+    /// k = 3: the MergeSharp set of section 9.
+    fn select_exact(&mut self, cube: usize, out: &mut Vec<GradientPlane>) {
         out.clear();
         let grid = self.volume.grid();
         let c = grid.cube_coords(cube);
@@ -153,11 +236,168 @@ impl<'a> GradientSelector<'a> {
             }
         }
     }
+
+    /// k = 5, 7, 9: section 9's three tests on the k x k x k subgrid.
+    fn select_in_subgrid(&mut self, cube: usize, out: &mut Vec<GradientPlane>) {
+        out.clear();
+        let Self {
+            volume,
+            gradients,
+            isovalue,
+            k,
+            missing_region,
+            candidates,
+            marks,
+            stack,
+        } = self;
+        let (volume, gradients, isovalue) = (*volume, *gradients, *isovalue);
+        let grid = volume.grid();
+        let c = grid.cube_coords(cube);
+        let sub = Subgrid::around(grid, c, (*k - 1) / 2);
+        let marks = &mut marks[..sub.num_vertices()];
+        marks.fill(UNSEEN);
+        stack.clear();
+        candidates.clear();
+
+        // Q_c is in G' whatever its gradients, and its vertices are
+        // candidates themselves; G' grows from it through Q.
+        for corner in 0..8 {
+            let o = corner_offset(corner);
+            let p = [
+                c[0] + o[0] - sub.lo[0],
+                c[1] + o[1] - sub.lo[1],
+                c[2] + o[2] - sub.lo[2],
+            ];
+            let l = sub.local(p);
+            marks[l] = IN_COMPONENT;
+            stack.push(l);
+            candidates.push(sub.global(p));
+        }
+        while let Some(l) = stack.pop() {
+            let p = sub.local_coords(l);
+            for axis in 0..3 {
+                for q in sub.axis_neighbours(p, axis).into_iter().flatten() {
+                    let m = sub.local(q);
+                    if marks[m] != UNSEEN {
+                        continue;
+                    }
+                    let v = sub.global(q);
+                    let in_q = gradients.get(v).is_none()
+                        && match missing_region {
+                            MissingRegion::All => true,
+                            MissingRegion::NearSurface => sub.ends_active_edge(volume, isovalue, q),
+                        };
+                    if in_q {
+                        marks[m] = IN_COMPONENT;
+                        stack.push(m);
+                    } else {
+                        // A neighbour of V(G') outside it: on the boundary.
+                        marks[m] = OUTSIDE;
+                        candidates.push(v);
+                    }
+                }
+            }
+        }
+
+        // The fill finds vertices in stack order; the output is by vertex id.
+        candidates.sort_unstable();
+        let centre = [c[0] as f64 + 0.5, c[1] as f64 + 0.5, c[2] as f64 + 0.5];
+        for &v in candidates.iter() {
+            let g = grid.vertex_coords(v);
+            let p = [g[0] - sub.lo[0], g[1] - sub.lo[1], g[2] - sub.lo[2]];
+            if !sub.ends_active_edge(volume, isovalue, p) {
+                continue;
+            }
+            if let Some(plane) = plane_at(grid, volume, gradients, isovalue, v) {
+                if plane.meets_box(centre, PLANE_BOX_HALF_WIDTH) {
+                    out.push(plane);
+                }
+            }
+        }
+    }
 }
 
-/// Refuse neighbourhood sizes that are not implemented yet.
+/// The vertices of a k x k x k subgrid of cubes around a cube, clipped to the
+/// grid, with subgrid-local coordinates (x fastest, like the grid).
+#[derive(Debug, Clone, Copy)]
+struct Subgrid {
+    /// Grid coordinates of the lowest subgrid vertex.
+    lo: [usize; 3],
+    /// Vertices per axis.
+    n: [usize; 3],
+    /// Grid vertex id of `lo`.
+    base: usize,
+    strides: [usize; 3],
+}
+
+impl Subgrid {
+    /// The cubes within `r` of cube `c` along every axis, as vertices.
+    fn around(grid: &Grid, c: [usize; 3], r: usize) -> Self {
+        let dims = grid.dims();
+        let lo: [usize; 3] = std::array::from_fn(|a| c[a].saturating_sub(r));
+        let n: [usize; 3] = std::array::from_fn(|a| (c[a] + 1 + r).min(dims[a] - 1) + 1 - lo[a]);
+        Self {
+            lo,
+            n,
+            base: grid.vertex_index(lo[0], lo[1], lo[2]),
+            strides: grid.vertex_strides(),
+        }
+    }
+
+    fn num_vertices(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    #[inline]
+    fn local(&self, p: [usize; 3]) -> usize {
+        p[0] + self.n[0] * (p[1] + self.n[1] * p[2])
+    }
+
+    #[inline]
+    fn local_coords(&self, l: usize) -> [usize; 3] {
+        let r = l / self.n[0];
+        [l % self.n[0], r % self.n[1], r / self.n[1]]
+    }
+
+    #[inline]
+    fn global(&self, p: [usize; 3]) -> usize {
+        self.base + p[0] * self.strides[0] + p[1] * self.strides[1] + p[2] * self.strides[2]
+    }
+
+    /// The subgrid neighbours of local vertex `p` one step down and up `axis`.
+    #[inline]
+    fn axis_neighbours(&self, p: [usize; 3], axis: usize) -> [Option<[usize; 3]>; 2] {
+        let down = (p[axis] > 0).then(|| {
+            let mut q = p;
+            q[axis] -= 1;
+            q
+        });
+        let up = (p[axis] + 1 < self.n[axis]).then(|| {
+            let mut q = p;
+            q[axis] += 1;
+            q
+        });
+        [down, up]
+    }
+
+    /// Section 9's first test, read on the subgrid's own edges so that the
+    /// selection depends on nothing outside the k x k x k subgrid.
+    fn ends_active_edge(&self, volume: &Volume, isovalue: f64, p: [usize; 3]) -> bool {
+        let values = volume.values();
+        let positive = |q: [usize; 3]| f64::from(values[self.global(q)]) >= isovalue;
+        let sign = positive(p);
+        (0..3).any(|axis| {
+            self.axis_neighbours(p, axis)
+                .into_iter()
+                .flatten()
+                .any(|q| positive(q) != sign)
+        })
+    }
+}
+
+/// Refuse neighbourhood sizes other than those of [`SUPPORTED_NEIGHBOURHOODS`].
 pub fn check_neighbourhood(k: usize) -> Result<()> {
-    if k == EXACT_GRADIENT_NEIGHBOURHOOD {
+    if SUPPORTED_NEIGHBOURHOODS.contains(&k) {
         Ok(())
     } else {
         Err(Error::UnsupportedNeighbourhood { k })

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 /// the input, so the output is the same for any number of threads.
 ///
 /// Fails with [`crate::Error::UnsupportedNeighbourhood`] when
-/// `params.neighbourhood` is not 3, and with [`crate::Error::WrongLength`]
+/// `params.neighbourhood` is not 3, 5, 7 or 9, and with [`crate::Error::WrongLength`]
 /// when the gradient array does not match the grid.
 pub fn compute_isovertices(
     volume: &Volume,

@@ -119,8 +119,8 @@ pub struct IsovertParams {
     /// The paper's epsilon (section 6.1, 11): sigma_i / sigma_1 <= this
     /// counts as zero.
     pub singular_value_threshold: f64,
-    /// k of the k x k x k gradient neighbourhood (sections 9 and 11). Only 3
-    /// is supported so far.
+    /// k of the k x k x k gradient neighbourhood (sections 9 and 11): 3 for
+    /// exact gradients, 5, 7 or 9 for computed ones with missing values.
     pub neighbourhood: usize,
     /// Largest L-infinity distance (unit grid) a location may lie outside its
     /// cube and still be used as computed (see the module docs).
