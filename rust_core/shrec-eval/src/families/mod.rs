@@ -18,6 +18,7 @@
 
 pub mod cannon;
 pub mod cone;
+pub mod ct;
 pub mod flange;
 mod geom;
 pub mod revolve;
@@ -27,6 +28,7 @@ pub mod twocubes;
 
 use cannon::Cannon;
 use cone::Cone;
+pub use ct::{ct_volume, generate_ct, CtError, CtGenerated, CtParams};
 use flange::Flange;
 use rng::SplitMix64;
 use serde::{Deserialize, Serialize};
