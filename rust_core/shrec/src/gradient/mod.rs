@@ -1,7 +1,9 @@
 //! Per-cube gradient selection (section 9).
 
+pub mod estimate;
 pub mod select;
 
+pub use estimate::{central_differences, reliable_gradients, ReliableParams};
 pub use select::{
     check_neighbourhood, plane_at, GradientPlane, GradientSelector, EXACT_GRADIENT_NEIGHBOURHOOD,
     PLANE_BOX_HALF_WIDTH,

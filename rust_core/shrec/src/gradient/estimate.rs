@@ -1,0 +1,440 @@
+//! Gradients estimated from the scalars alone, for volumes that come without
+//! them (CT scans; paper sections 9 and 13.2).
+//!
+//! [`central_differences`] is the plain estimate. [`reliable_gradients`]
+//! follows the algorithm notes' outline of the paper's reference [7]
+//! ("Reliable gradients from scalar data"). Near a sharp feature the gradient
+//! field is discontinuous, and a difference stencil that straddles the
+//! discontinuity returns a blend of the two sides: a plane that is tangent to
+//! neither face, which section 6.1 would turn into a wrong vertex location.
+//! Section 9's gradient selection is built to live with *missing* gradients
+//! (its 7x7x7 and 9x9x9 flood fill walks around them) but not with wrong ones,
+//! so a vertex keeps its gradient only when its neighbours along the grid
+//! axes confirm it:
+//!
+//! ```text
+//!   direction u:          v       v+u     v+2u    v+3u
+//!   unit gradients:       n       n1      n2      n3
+//!
+//!   distance-1 prediction   p1 = reflect n2 about n1            (a guess for n)
+//!   distance-2 prediction   q  = reflect n3 about n2            (a guess for n1)
+//!                           p2 = reflect n2 about q             (a guess for n)
+//! ```
+//!
+//! Reflection continues a rotation at a constant rate: on a smooth surface the
+//! normal turns steadily along a line, so p1 and p2 land close to n (off by
+//! about the second derivative of the turning angle, three times it for p2).
+//! Across a crease the normal jumps, and the jump shows up as a large angle
+//! between the prediction and n. On a straight crease between flat faces the
+//! notes' rules keep exactly the vertices three or more grid steps (counted
+//! along an axis) from the plane where the gradient jumps, the paper's "at
+//! least three edge lengths from any gradient discontinuity" (section 9): the
+//! first pass keeps four steps and more, the extension pass the third step.
+//! Where two creases meet, a vertex three steps from both has no confirmed
+//! neighbours to extend from and needs four from one of them.
+//!
+//! Everything works on world gradients, the crate's convention: the central
+//! differences are divided by the spacing of their axis, and the angles are
+//! measured between normalized world gradients (the axis directions are the
+//! same in world and grid terms).
+//!
+//! Both functions run in parallel over z-slabs. Every output value is a pure
+//! function of the input (each pass reads only the previous pass's finished
+//! buffer), so the bytes do not depend on the number of rayon threads.
+
+use crate::grid::Grid;
+use crate::volume::{Gradients, Volume, MISSING_GRADIENT_MAGNITUDE};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The thresholds of the reliable-gradient test (algorithm notes, "Reliable
+/// gradients from scalar data"). Angles are in degrees; values outside
+/// (0, 90) make the tests meaningless (a NaN rejects everything).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ReliableParams {
+    /// An axis direction within this angle of +n or -n runs across the
+    /// surface ("orthogonal"); every other axis direction runs along it
+    /// ("tangent"). Along a tangent direction the neighbours sample the same
+    /// face, so any disagreement means a crease is near and every tangent
+    /// direction must confirm n. Across the surface the steps leave the
+    /// surface and may meet the interior's medial axis (thin walls), so one
+    /// confirming orthogonal direction is enough. The notes' value is 20.
+    pub orthogonal_angle_deg: f64,
+    /// A curvature prediction matches when it is within this angle of n. On
+    /// a smooth surface the predictions miss n by a few degrees for radii of
+    /// curvature of several cubes, while across the creases of the benchmark
+    /// families the normal jumps by 60 degrees or more (section 13.1); 20
+    /// (the notes' value) sits between the two.
+    pub prediction_angle_deg: f64,
+    /// The orthogonal shortcut: an orthogonal direction also confirms n when
+    /// the unit gradient at v+u or v+2u is within this angle of n. Along the
+    /// normal of a flat face the gradient does not change at all, so a tight
+    /// angle suffices, and it keeps a neighbour across a crease (60 degrees
+    /// or more away) or a blend of the two faces from vouching for n. The
+    /// notes' value is 5.
+    pub orthogonal_agreement_angle_deg: f64,
+    /// Run the notes' one extension pass, which gives back the vertices
+    /// exactly three steps from a crease: their distance-2 prediction along
+    /// the crease's direction reaches the blended gradients, but a tangent
+    /// direction pointing away from the crease, through two vertices the
+    /// first pass accepted, confirms them. Default true.
+    pub extension_pass: bool,
+}
+
+impl Default for ReliableParams {
+    fn default() -> Self {
+        Self {
+            orthogonal_angle_deg: 20.0,
+            prediction_angle_deg: 20.0,
+            orthogonal_agreement_angle_deg: 5.0,
+            extension_pass: true,
+        }
+    }
+}
+
+/// World-space gradients by central differences: per axis, the difference of
+/// the two neighbours divided by twice the spacing of that axis, and at the
+/// first and last vertex of an axis the one-sided difference with the single
+/// neighbour divided by the spacing. The starting point of the reliable
+/// gradients (algorithm notes, "Reliable gradients from scalar data"; section
+/// 9). Differences are taken in f64, so fields whose samples and spacings are
+/// exact binary fractions give exact results.
+///
+/// Vectors of magnitude at most [`crate::MISSING_GRADIENT_MAGNITUDE`] (a
+/// constant region) and non-finite ones (non-finite scalars) are left in
+/// place; [`Gradients::get`] reports them as missing.
+pub fn central_differences(volume: &Volume) -> Gradients {
+    Gradients::new(volume.grid(), difference_values(volume)).expect("one gradient per grid vertex")
+}
+
+/// Gradients from scalars that are correct away from sharp features and
+/// missing (zero vectors) near them: the algorithm notes' outline of the
+/// paper's reference [7], which section 9 relies on ("the algorithm returns a
+/// set of correct gradients at some of the grid vertices while returning no
+/// gradient information at other vertices").
+///
+/// 1. Central differences ([`central_differences`]), normalized once; a
+///    magnitude at most [`crate::MISSING_GRADIENT_MAGNITUDE`] is missing.
+/// 2. Grid-boundary vertices are never trusted (one-sided differences).
+/// 3. Each of the 6 axis directions u of vertex v is orthogonal or tangent
+///    ([`ReliableParams::orthogonal_angle_deg`]).
+/// 4. v is reliable when, along every tangent direction, the distance-1 and
+///    distance-2 predictions (module docs) match n (a tangent direction that
+///    leaves the grid rejects v), and, if there is an orthogonal direction,
+///    at least one orthogonal direction matches: both of its predictions
+///    match, or n is within
+///    [`ReliableParams::orthogonal_agreement_angle_deg`] of the unit gradient
+///    at v+u or v+2u.
+/// 5. One extension pass ([`ReliableParams::extension_pass`]) accepts a
+///    vertex the first pass rejected when, along its first tangent direction
+///    (order -x, +x, -y, +y, -z, +z) whose next two vertices the first pass
+///    accepted, both predictions match.
+/// 6. Reliable vertices keep their central difference unchanged; all others
+///    get a zero vector.
+///
+/// A prediction that needs a missing gradient does not match.
+pub fn reliable_gradients(volume: &Volume, params: &ReliableParams) -> Gradients {
+    let grid = volume.grid();
+    let n = grid.num_vertices();
+    let mut values = difference_values(volume);
+    let accepted = {
+        let mut unit = vec![MISSING; n];
+        unit.par_iter_mut()
+            .zip(values.par_iter())
+            .for_each(|(u, &g)| *u = unit_or_missing(g));
+        let tests = DirectionTests::new(grid, &unit, params);
+        let mut first = vec![false; n];
+        fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
+        if params.extension_pass {
+            let mut extended = vec![false; n];
+            fill_by_slabs(grid, &mut extended, |v, c| {
+                first[v] || tests.extends(v, c, &first)
+            });
+            extended
+        } else {
+            first
+        }
+    };
+    // Rejected vertices lose their difference in place, so no second
+    // gradient-sized buffer is allocated and zero-filled.
+    values
+        .par_iter_mut()
+        .zip(accepted.par_iter())
+        .for_each(|(g, &keep)| {
+            if !keep {
+                *g = MISSING;
+            }
+        });
+    Gradients::new(grid, values).expect("one gradient per grid vertex")
+}
+
+/// The zero vector: how the unit-gradient buffer and the output mark a
+/// missing gradient (the notes' file convention).
+const MISSING: [f32; 3] = [0.0; 3];
+
+/// Axis directions are numbered `2 * axis + (1 if positive)`: -x, +x, -y, +y,
+/// -z, +z, the order in which the extension pass tries them.
+const NUM_DIRECTIONS: usize = 6;
+
+/// The central differences of every vertex ([`central_differences`]).
+fn difference_values(volume: &Volume) -> Vec<[f32; 3]> {
+    let grid = volume.grid();
+    let dims = grid.dims();
+    let strides = grid.vertex_strides();
+    let spacing = grid.spacing();
+    let scalars = volume.values();
+    let mut values = vec![MISSING; grid.num_vertices()];
+    fill_by_slabs(grid, &mut values, |v, c| {
+        std::array::from_fn(|a| axis_difference(scalars, v, c[a], dims[a], strides[a], spacing[a]))
+    });
+    values
+}
+
+/// Writes `f(vertex id, [i, j, k])` for every vertex, one z-slab per rayon
+/// task; the coordinates come from the loops, not from divisions.
+fn fill_by_slabs<T: Send>(grid: &Grid, out: &mut [T], f: impl Fn(usize, [usize; 3]) -> T + Sync) {
+    let [nx, ny, _] = grid.dims();
+    let slab_len = grid.vertex_strides()[2];
+    out.par_chunks_mut(slab_len)
+        .enumerate()
+        .for_each(|(k, slab)| {
+            let base = k * slab_len;
+            for j in 0..ny {
+                for i in 0..nx {
+                    let local = i + nx * j;
+                    slab[local] = f(base + local, [i, j, k]);
+                }
+            }
+        });
+}
+
+/// The derivative along one axis at vertex `v` with coordinate `c` on an axis
+/// of `n >= 2` vertices (the grid guarantees at least two).
+#[inline]
+fn axis_difference(scalars: &[f32], v: usize, c: usize, n: usize, stride: usize, h: f64) -> f32 {
+    let (lo, hi, steps) = if c == 0 {
+        (v, v + stride, 1.0)
+    } else if c + 1 == n {
+        (v - stride, v, 1.0)
+    } else {
+        (v - stride, v + stride, 2.0)
+    };
+    ((f64::from(scalars[hi]) - f64::from(scalars[lo])) / (steps * h)) as f32
+}
+
+/// `g / |g|`, or the zero vector when [`Gradients::get`] calls `g` missing.
+/// The test is the same as there, so the two never disagree; and since it
+/// rejects a non-finite squared magnitude, the division cannot overflow.
+#[inline]
+fn unit_or_missing(g: [f32; 3]) -> [f32; 3] {
+    let m2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    if m2.is_finite() && m2 > MISSING_GRADIENT_MAGNITUDE * MISSING_GRADIENT_MAGNITUDE {
+        let r = m2.sqrt().recip();
+        g.map(|x| x * r)
+    } else {
+        MISSING
+    }
+}
+
+#[inline]
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a` reflected about the unit vector `b`: 2 (a . b) b - a.
+#[inline]
+fn reflect(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    let t = 2.0 * dot(a, b);
+    [t * b[0] - a[0], t * b[1] - a[1], t * b[2] - a[2]]
+}
+
+/// Unit gradients have length 1 and missing ones length 0; the half-way mark
+/// tells them apart without comparing floats for equality.
+#[inline]
+fn is_present(n: [f32; 3]) -> bool {
+    dot(n, n) > 0.5
+}
+
+/// The vertex `m` steps of index offset `offset` from `v`. Callers check
+/// that the steps stay inside the grid; a mistake would index out of bounds
+/// and panic, never read a wrong vertex.
+#[inline(always)]
+fn step(v: usize, offset: isize, m: isize) -> usize {
+    v.wrapping_add_signed(m * offset)
+}
+
+/// The direction tests of the notes over a buffer of unit world gradients
+/// (missing ones are zero vectors).
+struct DirectionTests<'a> {
+    grid: &'a Grid,
+    unit: &'a [[f32; 3]],
+    /// The index offset of one step along each direction.
+    offsets: [isize; NUM_DIRECTIONS],
+    cos_orthogonal: f32,
+    cos_prediction: f32,
+    cos_agreement: f32,
+}
+
+impl<'a> DirectionTests<'a> {
+    fn new(grid: &'a Grid, unit: &'a [[f32; 3]], params: &ReliableParams) -> Self {
+        let cos = |deg: f64| deg.to_radians().cos() as f32;
+        // Grid::new keeps every vertex id (times 12 bytes) addressable, so
+        // the strides fit in an isize.
+        let s = grid.vertex_strides().map(|s| s as isize);
+        Self {
+            grid,
+            unit,
+            offsets: [-s[0], s[0], -s[1], s[1], -s[2], s[2]],
+            cos_orthogonal: cos(params.orthogonal_angle_deg),
+            cos_prediction: cos(params.prediction_angle_deg),
+            cos_agreement: cos(params.orthogonal_agreement_angle_deg),
+        }
+    }
+
+    /// How many vertices follow the vertex at `c` along each direction inside
+    /// the grid.
+    #[inline]
+    fn steps_inside(&self, c: [usize; 3]) -> [usize; NUM_DIRECTIONS] {
+        let d = self.grid.dims();
+        [
+            c[0],
+            d[0] - 1 - c[0],
+            c[1],
+            d[1] - 1 - c[1],
+            c[2],
+            d[2] - 1 - c[2],
+        ]
+    }
+
+    /// The axis direction is within the orthogonal angle of +n or -n; for a
+    /// unit axis vector |n . u| is just |n[axis]|.
+    #[inline]
+    fn is_orthogonal(&self, n: [f32; 3], dir: usize) -> bool {
+        n[dir / 2].abs() >= self.cos_orthogonal
+    }
+
+    /// Both curvature predictions along the direction of index offset
+    /// `offset` (module docs) match `n`; needs three vertices inside the grid
+    /// past v. This is the inner loop of both passes: v+3u is only read once
+    /// the distance-1 prediction has passed.
+    #[inline(always)]
+    fn predictions_match(&self, n: [f32; 3], v: usize, offset: isize) -> bool {
+        let n1 = self.unit[step(v, offset, 1)];
+        let n2 = self.unit[step(v, offset, 2)];
+        // Reflections preserve length, so the dot products are cosines.
+        if !(is_present(n1) && is_present(n2)) || dot(reflect(n2, n1), n) < self.cos_prediction {
+            return false;
+        }
+        let n3 = self.unit[step(v, offset, 3)];
+        let at_v_plus_u = reflect(n3, n2);
+        is_present(n3) && dot(reflect(n2, at_v_plus_u), n) >= self.cos_prediction
+    }
+
+    /// An orthogonal direction with `steps` vertices inside the grid confirms
+    /// `n`: by both predictions, or by a gradient at v+u or v+2u within the
+    /// agreement angle. Near the grid boundary only the shortcut over the
+    /// vertices inside the grid is left.
+    fn orthogonal_matches(&self, n: [f32; 3], v: usize, steps: usize, offset: isize) -> bool {
+        if steps >= 3 && self.predictions_match(n, v, offset) {
+            return true;
+        }
+        (1..=steps.min(2)).any(|m| {
+            let nm = self.unit[step(v, offset, m as isize)];
+            is_present(nm) && dot(n, nm) >= self.cos_agreement
+        })
+    }
+
+    /// The first pass: the notes' reliability rule at vertex `v` (at `c`).
+    fn first_pass(&self, v: usize, c: [usize; 3]) -> bool {
+        let n = self.unit[v];
+        if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
+            return false;
+        }
+        let steps = self.steps_inside(c);
+        // Tangent directions first: any of them can reject v outright.
+        let mut orthogonal = [false; NUM_DIRECTIONS];
+        for dir in 0..NUM_DIRECTIONS {
+            if self.is_orthogonal(n, dir) {
+                orthogonal[dir] = true;
+            } else if steps[dir] < 3 || !self.predictions_match(n, v, self.offsets[dir]) {
+                return false;
+            }
+        }
+        // With no axis near the normal there is nothing across the surface
+        // to consult; otherwise one witness is enough.
+        !orthogonal.contains(&true)
+            || (0..NUM_DIRECTIONS).any(|dir| {
+                orthogonal[dir] && self.orthogonal_matches(n, v, steps[dir], self.offsets[dir])
+            })
+    }
+
+    /// The extension pass at a vertex the first pass rejected, judged only on
+    /// the first pass's results (`first`) so that the order of evaluation
+    /// cannot matter.
+    fn extends(&self, v: usize, c: [usize; 3], first: &[bool]) -> bool {
+        let n = self.unit[v];
+        if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
+            return false;
+        }
+        let steps = self.steps_inside(c);
+        (0..NUM_DIRECTIONS)
+            .find(|&dir| {
+                let offset = self.offsets[dir];
+                !self.is_orthogonal(n, dir)
+                    && steps[dir] >= 2
+                    && first[step(v, offset, 1)]
+                    && first[step(v, offset, 2)]
+            })
+            // An accepted vertex is never on the grid boundary, so v+3u
+            // exists; the check only keeps the indexing honest.
+            .is_some_and(|dir| steps[dir] >= 3 && self.predictions_match(n, v, self.offsets[dir]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unit_vectors_are_missing_exactly_where_gradients_get_says_so() {
+        let grid = Grid::new([2, 2, 2], [1.0; 3], [0.0; 3]).unwrap();
+        let t = MISSING_GRADIENT_MAGNITUDE;
+        let cases = [
+            [0.0, 0.0, 0.0],
+            [t, 0.0, 0.0],
+            [t * 1.01, 0.0, 0.0],
+            [0.0, -t * 0.99, 0.0],
+            [3.0, -4.0, 12.0],
+            [f32::NAN, 1.0, 0.0],
+            [f32::INFINITY, 0.0, 0.0],
+            [1e20, 1e20, 0.0],
+        ];
+        let mut values = cases.to_vec();
+        values.resize(grid.num_vertices(), [0.0; 3]);
+        let g = Gradients::new(&grid, values).unwrap();
+        for (v, &c) in cases.iter().enumerate() {
+            let u = unit_or_missing(c);
+            assert_eq!(g.get(v).is_some(), is_present(u), "{c:?}");
+            assert!(u.iter().all(|x| x.is_finite()), "{c:?}");
+            if is_present(u) {
+                assert!((dot(u, u) - 1.0).abs() < 1e-6, "{c:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn reflection_continues_a_steady_rotation() {
+        // Normals turning by 10 degrees per step: reflecting n2 about n1
+        // gives n0, and the distance-2 construction recovers it from n3, n2.
+        let at = |k: f32| {
+            let a = (10.0 * k).to_radians();
+            [a.cos(), a.sin(), 0.0]
+        };
+        let p1 = reflect(at(2.0), at(1.0));
+        let p2 = reflect(at(2.0), reflect(at(3.0), at(2.0)));
+        for p in [p1, p2] {
+            assert!(dot(p, at(0.0)) > 1.0 - 1e-6, "{p:?}");
+        }
+    }
+}

@@ -1,0 +1,366 @@
+//! Gradients from scalars (section 9; algorithm notes, "Reliable gradients
+//! from scalar data") on small generated volumes: central differences, the
+//! reliable-gradient test on a smooth sphere, on a wedge and a cube with sharp
+//! edges, on the grid boundary and on degenerate input, and determinism
+//! across rayon thread counts.
+
+use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
+use shrec::{Gradients, Grid, Volume};
+
+fn sample(grid: Grid, f: impl Fn([f64; 3]) -> f64) -> Volume {
+    let values = (0..grid.num_vertices())
+        .map(|v| {
+            let [i, j, k] = grid.vertex_coords(v);
+            f(grid.position(i, j, k)) as f32
+        })
+        .collect();
+    Volume::new(grid, values).unwrap()
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b));
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+fn to_f64(g: [f32; 3]) -> [f64; 3] {
+    g.map(f64::from)
+}
+
+/// Every grid vertex with its coordinates.
+fn vertices(grid: &Grid) -> impl Iterator<Item = (usize, [usize; 3])> + '_ {
+    (0..grid.num_vertices()).map(|v| (v, grid.vertex_coords(v)))
+}
+
+#[test]
+fn central_differences_are_exact_on_a_linear_field_everywhere() {
+    // Dyadic spacing, origin and coefficients: every sample and every
+    // difference is exact, so the boundary's one-sided differences must be
+    // exact too, and the division by the per-axis spacing is checked exactly.
+    let grid = Grid::new([5, 6, 7], [1.0, 0.5, 2.0], [0.5, -1.0, 0.25]).unwrap();
+    let volume = sample(grid, |p| 2.0 * p[0] - 3.0 * p[1] + 0.5 * p[2] + 1.0);
+    let g = central_differences(&volume);
+    assert_eq!(g.values().len(), grid.num_vertices());
+    for (v, c) in vertices(&grid) {
+        assert_eq!(g.values()[v], [2.0, -3.0, 0.5], "vertex {c:?}");
+    }
+}
+
+#[test]
+fn central_differences_are_exact_on_a_quadratic_field_inside() {
+    // Central differences are exact for quadratics; one-sided ones are off
+    // by half the second derivative times the spacing.
+    let spacing = [0.5, 1.25, 2.0];
+    let grid = Grid::new([7, 6, 5], spacing, [-1.0, 0.5, -3.0]).unwrap();
+    let f = |p: [f64; 3]| p[0] * p[0] + 2.0 * p[1] * p[1] - p[2] * p[2] + p[0] * p[1];
+    let exact = |p: [f64; 3]| [2.0 * p[0] + p[1], 4.0 * p[1] + p[0], -2.0 * p[2]];
+    let volume = sample(grid, f);
+    let g = central_differences(&volume);
+    let [nx, _, _] = grid.dims();
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        let got = to_f64(g.values()[v]);
+        if !grid.is_boundary_vertex(i, j, k) {
+            let want = exact(p);
+            for a in 0..3 {
+                assert!(
+                    (got[a] - want[a]).abs() < 1e-4 * (1.0 + want[a].abs()),
+                    "vertex {:?} axis {a}: {got:?} vs {want:?}",
+                    [i, j, k]
+                );
+            }
+        }
+        // The x component at the x ends: forward / backward difference over
+        // one step (f_xx = 2, so off by +-spacing).
+        if i == 0 || i + 1 == nx {
+            let sign = if i == 0 { 1.0 } else { -1.0 };
+            let want = exact(p)[0] + sign * spacing[0];
+            assert!((got[0] - want).abs() < 1e-4 * (1.0 + want.abs()));
+        }
+    }
+}
+
+/// Signed distance to a sphere, with its exact (outward) normal.
+fn sphere(centre: [f64; 3], radius: f64) -> impl Fn([f64; 3]) -> f64 {
+    move |p| norm([p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]) - radius
+}
+
+/// L-infinity distance to an axis-aligned cube: a max of planes whose
+/// gradient jumps across the diagonal planes through the edges.
+fn linf_cube(centre: [f64; 3], half: f64) -> impl Fn([f64; 3]) -> f64 {
+    move |p| {
+        (0..3)
+            .map(|a| (p[a] - centre[a]).abs())
+            .fold(f64::NEG_INFINITY, f64::max)
+            - half
+    }
+}
+
+/// A field with many kinds of vertices (smooth, creased, flat, missing) for
+/// the determinism test: a cube minus a sphere plus deterministic ripples.
+fn busy_field() -> Volume {
+    let grid = Grid::new([23, 19, 21], [1.0, 1.0, 1.5], [0.0; 3]).unwrap();
+    let cube = linf_cube([11.0, 9.0, 15.0], 6.0);
+    let ball = sphere([13.5, 8.2, 17.0], 4.0);
+    sample(grid, move |p| {
+        let ripple = 0.3 * (1.7 * p[0]).sin() * (0.9 * p[1] + 0.4 * p[2]).cos();
+        let flat = if p[0] < 3.0 { 0.0 } else { 1.0 };
+        flat * (cube(p).max(-ball(p)) + ripple)
+    })
+}
+
+fn bits(g: &Gradients) -> Vec<[u32; 3]> {
+    g.values().iter().map(|v| v.map(f32::to_bits)).collect()
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let volume = busy_field();
+    let params = ReliableParams::default();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            (
+                bits(&central_differences(&volume)),
+                bits(&reliable_gradients(&volume, &params)),
+            )
+        })
+    };
+    let (cd1, rg1) = run(1);
+    let (cd2, rg2) = run(2);
+    assert_eq!(cd1, cd2, "central differences");
+    assert_eq!(rg1, rg2, "reliable gradients");
+    // The field must exercise both outcomes for the comparison to mean much.
+    let kept = rg1.iter().filter(|g| g.iter().any(|&b| b != 0)).count();
+    assert!(kept > 0 && kept < rg1.len(), "{kept} of {} kept", rg1.len());
+}
+
+#[test]
+fn a_smooth_sphere_keeps_every_interior_gradient_near_its_surface() {
+    let grid = Grid::new([40, 40, 40], [1.0; 3], [0.0; 3]).unwrap();
+    let centre = [19.4, 19.7, 19.55];
+    let sdf = sphere(centre, 12.0);
+    let volume = sample(grid, &sdf);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let mut checked = 0;
+    let mut worst: f64 = 0.0;
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        if grid.is_boundary_vertex(i, j, k) || sdf(p).abs() >= 2.0 {
+            continue;
+        }
+        let got = g.get(v).unwrap_or_else(|| {
+            panic!(
+                "vertex {:?} (sdf {:.2}) lost its gradient",
+                [i, j, k],
+                sdf(p)
+            )
+        });
+        let normal = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+        let angle = angle_deg(to_f64(got), normal);
+        worst = worst.max(angle);
+        checked += 1;
+    }
+    assert!(checked > 5000, "only {checked} vertices near the sphere");
+    assert!(
+        worst < 2.0,
+        "worst angle to the true normal {worst:.3} degrees"
+    );
+}
+
+/// The 90 degree wedge {x < a, y < b} as max(x - a, y - b), with a and b on
+/// grid vertices. Its gradient is e_x where d = (x - a) - (y - b) > 0, e_y
+/// where d < 0, and central differences blend the two only on the diagonal
+/// plane d = 0 through the sharp edge; d counts grid steps to that plane
+/// along either axis.
+#[test]
+fn a_wedge_loses_exactly_the_gradients_within_two_steps_of_its_crease() {
+    let (a, b) = (15.0, 14.0);
+    let grid = Grid::new([30, 30, 14], [1.0; 3], [0.0; 3]).unwrap();
+    let volume = sample(grid, |p| (p[0] - a).max(p[1] - b));
+    let with = reliable_gradients(&volume, &ReliableParams::default());
+    let without = reliable_gradients(
+        &volume,
+        &ReliableParams {
+            extension_pass: false,
+            ..ReliableParams::default()
+        },
+    );
+    let dims = grid.dims();
+    let mut next_to_edge = 0;
+    let mut on_faces = 0;
+    for (v, c) in vertices(&grid) {
+        let p = grid.position(c[0], c[1], c[2]);
+        if grid.is_boundary_vertex(c[0], c[1], c[2]) {
+            assert_eq!(with.values()[v], [0.0; 3], "grid boundary {c:?}");
+            continue;
+        }
+        // Far enough from the grid boundary that no test, of this vertex or
+        // of the neighbours the extension pass consults, reaches one-sided
+        // differences.
+        if (0..3).any(|t| c[t] < 6 || c[t] + 7 > dims[t]) {
+            continue;
+        }
+        let d = (p[0] - a) - (p[1] - b);
+        if (p[0] - a).abs() <= 1.0 && (p[1] - b).abs() <= 1.0 {
+            next_to_edge += 1;
+            assert!(
+                with.get(v).is_none(),
+                "{c:?} next to the edge kept a gradient"
+            );
+        }
+        match with.get(v) {
+            Some(g) => {
+                assert!(
+                    d.abs() >= 3.0,
+                    "{c:?} at {d} steps from the crease kept {g:?}"
+                );
+                let want = if d > 0.0 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                };
+                assert_eq!(g, want, "{c:?}");
+                if (p[0] - a).abs() < 0.5 || (p[1] - b).abs() < 0.5 {
+                    on_faces += 1;
+                }
+            }
+            None => assert!(
+                d.abs() <= 2.0,
+                "{c:?} at {d} steps from the crease lost its gradient"
+            ),
+        }
+        // Without the extension pass the distance-2 prediction also rejects
+        // the layer three steps out.
+        assert_eq!(without.get(v).is_some(), d.abs() >= 4.0, "{c:?}, d = {d}");
+    }
+    assert!(
+        next_to_edge >= 9 && on_faces >= 10,
+        "{next_to_edge} {on_faces}"
+    );
+}
+
+/// The cube's L-infinity distance: crease planes through its 12 edges meet at
+/// the corners. Near one edge the wedge's rule holds; where two edges meet,
+/// a face vertex three steps from both has no confirmed tangent neighbours
+/// for the extension pass, so the test asks three steps from one edge and
+/// four from the others.
+#[test]
+fn a_cube_loses_the_gradients_next_to_its_edges_and_keeps_its_faces() {
+    let grid = Grid::new([32, 32, 32], [1.0; 3], [0.0; 3]).unwrap();
+    let centre = [15.0, 16.0, 15.0];
+    let half = 9.0;
+    let f = linf_cube(centre, half);
+    let volume = sample(grid, &f);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let (mut edge_checked, mut face_checked) = (0, 0);
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        let dist: [f64; 3] = std::array::from_fn(|t| (p[t] - centre[t]).abs());
+        // Within one cube of an edge: two coordinates within one step of the
+        // face planes, the third within the cube's extent (plus one).
+        let near_faces = (0..3).filter(|&t| (dist[t] - half).abs() <= 1.0).count();
+        if near_faces >= 2 && dist.iter().all(|&x| x <= half + 1.0) {
+            edge_checked += 1;
+            assert!(g.get(v).is_none(), "{:?} next to an edge", [i, j, k]);
+        }
+        // On a face: near the surface, with a dominant axis; offsets are the
+        // steps to the crease planes through the face's edges.
+        if f(p).abs() > 1.0 {
+            continue;
+        }
+        let axis = (0..3).max_by(|&s, &t| dist[s].total_cmp(&dist[t])).unwrap();
+        let mut offsets: Vec<f64> = (0..3)
+            .filter(|&t| t != axis)
+            .map(|t| dist[axis] - dist[t])
+            .collect();
+        offsets.sort_by(f64::total_cmp);
+        if offsets[0] >= 3.0 && offsets[1] >= 4.0 {
+            face_checked += 1;
+            let got = g
+                .get(v)
+                .unwrap_or_else(|| panic!("{:?} on a face lost its gradient", [i, j, k]));
+            let mut want = [0.0f32; 3];
+            want[axis] = if p[axis] > centre[axis] { 1.0 } else { -1.0 };
+            assert_eq!(got, want, "{:?}", [i, j, k]);
+        }
+    }
+    assert!(
+        edge_checked > 500 && face_checked > 500,
+        "{edge_checked} {face_checked}"
+    );
+}
+
+#[test]
+fn the_grid_boundary_is_never_trusted() {
+    // A linear field confirms every gradient, so only the boundary rule and
+    // tangent lines leaving the grid can reject a vertex.
+    let grid = Grid::new([12, 11, 10], [1.0, 0.5, 2.0], [0.0; 3]).unwrap();
+    let volume = sample(grid, |p| p[0] + 0.2 * p[1] - 0.1 * p[2]);
+    let cd = central_differences(&volume);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let dims = grid.dims();
+    for (v, c) in vertices(&grid) {
+        if grid.is_boundary_vertex(c[0], c[1], c[2]) {
+            assert_eq!(g.values()[v], [0.0; 3], "{c:?}");
+        } else if (0..3).all(|t| c[t] >= 3 && c[t] + 4 <= dims[t]) {
+            assert_eq!(g.values()[v], cd.values()[v], "{c:?}");
+        }
+    }
+}
+
+#[test]
+fn a_constant_volume_has_no_gradients_and_no_nans() {
+    let grid = Grid::new([9, 8, 7], [1.0, 2.0, 0.5], [0.0; 3]).unwrap();
+    let volume = Volume::new(grid, vec![3.5; grid.num_vertices()]).unwrap();
+    let cd = central_differences(&volume);
+    assert!(cd.values().iter().all(|g| *g == [0.0; 3]));
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    for v in 0..grid.num_vertices() {
+        assert!(g.values()[v].iter().all(|x| x.is_finite()));
+        assert!(g.get(v).is_none());
+    }
+}
+
+#[test]
+fn non_finite_scalars_give_missing_not_nan_gradients() {
+    let grid = Grid::new([12, 12, 12], [1.0; 3], [0.0; 3]).unwrap();
+    let mut values: Vec<f32> = sample(grid, |p| p[0] + 0.5 * p[2]).into_values();
+    values[grid.vertex_index(6, 6, 6)] = f32::NAN;
+    values[grid.vertex_index(4, 7, 5)] = f32::INFINITY;
+    let volume = Volume::new(grid, values).unwrap();
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    assert!(g.values().iter().flatten().all(|x| x.is_finite()));
+    assert!(
+        g.get(grid.vertex_index(6, 7, 6)).is_none(),
+        "next to the NaN"
+    );
+    // Its lines along the axes (three steps each way) avoid every vertex
+    // whose differences touch a non-finite scalar.
+    assert!(
+        g.get(grid.vertex_index(3, 3, 3)).is_some(),
+        "away from them"
+    );
+}
+
+#[test]
+fn params_default_to_the_notes_and_fill_gaps_from_defaults() {
+    let d = ReliableParams::default();
+    assert_eq!(d.orthogonal_angle_deg, 20.0);
+    assert_eq!(d.prediction_angle_deg, 20.0);
+    assert_eq!(d.orthogonal_agreement_angle_deg, 5.0);
+    assert!(d.extension_pass);
+    let parsed: ReliableParams = serde_json::from_str("{}").unwrap();
+    assert_eq!(parsed, d);
+    let parsed: ReliableParams = serde_json::from_str(r#"{"prediction_angle_deg": 10}"#).unwrap();
+    assert_eq!(parsed.prediction_angle_deg, 10.0);
+    assert_eq!(parsed.orthogonal_angle_deg, 20.0);
+    let back: ReliableParams = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+    assert_eq!(back, d);
+}
