@@ -7,6 +7,7 @@ use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{evaluate, EvalOptions, Report};
 use shrec_eval::suite::{
     format_table, run_suite, summarize, GradientSource, RunRecord, SuiteConfig,
+    DEFAULT_COMPUTED_NEIGHBOURHOOD,
 };
 use shrec_io::mesh::{read_mesh, write_mesh, MeshFormat};
 use shrec_io::nrrd::{
@@ -101,6 +102,79 @@ pub fn gen(a: GenArgs) -> CmdResult {
     Ok(())
 }
 
+/// How `shrec grad` and `shrec extract` compute gradients from scalars.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GradientMethod {
+    /// Central differences (one-sided at the grid boundary).
+    Central,
+    /// Central differences kept only where curvature predictions agree: missing near sharp
+    /// features (the algorithm notes, "Reliable gradients").
+    Reliable,
+}
+
+impl GradientMethod {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Central => "central",
+            Self::Reliable => "reliable",
+        }
+    }
+
+    fn compute(self, volume: &shrec::Volume) -> shrec::Gradients {
+        match self {
+            Self::Central => shrec::gradient::central_differences(volume),
+            Self::Reliable => shrec::gradient::reliable_gradients(
+                volume,
+                &shrec::gradient::ReliableParams::default(),
+            ),
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct GradArgs {
+    /// Input scalar volume (NRRD).
+    pub volume: PathBuf,
+    /// Output gradient volume (NRRD, sizes 3 X Y Z; zero vectors where missing).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// central or reliable.
+    #[arg(long, default_value = "reliable")]
+    pub method: GradientMethod,
+    /// Compress the output with gzip.
+    #[arg(long)]
+    pub gzip: bool,
+}
+
+pub fn grad(a: GradArgs) -> CmdResult {
+    let file = read_volume(&a.volume)?;
+    let t = Instant::now();
+    let g = a.method.compute(&file.volume);
+    let seconds = t.elapsed().as_secs_f64();
+    let opts = WriteOptions {
+        encoding: if a.gzip {
+            Encoding::Gzip
+        } else {
+            Encoding::Raw
+        },
+        key_values: Vec::new(),
+    };
+    write_gradient_volume(&a.output, file.volume.grid(), &g, &opts)
+        .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
+    let missing = (0..g.values().len())
+        .filter(|&v| g.get(v).is_none())
+        .count();
+    println!(
+        "{} gradients: {} of {} vertices missing, {:.3} s -> {}",
+        a.method.name(),
+        missing,
+        g.values().len(),
+        seconds,
+        a.output.display()
+    );
+    Ok(())
+}
+
 #[derive(Debug, Args)]
 pub struct ExtractArgs {
     /// Input scalar volume (NRRD, attached or detached header).
@@ -108,11 +182,20 @@ pub struct ExtractArgs {
     /// Isovalue; defaults to the value `shrec gen` recorded in the file.
     #[arg(long)]
     pub iso: Option<f64>,
-    /// Gradient volume (NRRD, sizes 3 X Y Z) on the same grid.
+    /// Gradient volume (NRRD, sizes 3 X Y Z) on the same grid. Without it, gradients are
+    /// computed from the scalars (see --gradients).
     #[arg(long)]
     pub grad: Option<PathBuf>,
+    /// Without --grad: compute reliable gradients (missing near sharp features, the default)
+    /// or central differences from the scalars.
+    #[arg(long, default_value = "reliable")]
+    pub gradients: GradientMethod,
+    /// k of the k x k x k gradient neighbourhood (section 9): 3, 5, 7 or 9. Default 3 with
+    /// --grad (exact gradients), 7 with computed gradients.
+    #[arg(long)]
+    pub neighbourhood: Option<usize>,
     /// shrec (the default), dc (plain dual contouring), mergesharp, mc (Marching Cubes) or
-    /// dualmc (Manifold Dual Marching Cubes). All but mc and dualmc need --grad.
+    /// dualmc (Manifold Dual Marching Cubes).
     #[arg(long, default_value = "shrec")]
     pub method: Method,
     /// Which side is the solid: auto (the side touching the grid boundary less), below or above.
@@ -168,15 +251,30 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             }
             Some(g.gradients)
         }
+        None if a.method.needs_gradients() => {
+            let t = Instant::now();
+            let g = a.gradients.compute(&file.volume);
+            println!(
+                "{} gradients from the scalars: {:.3} s",
+                a.gradients.name(),
+                t.elapsed().as_secs_f64()
+            );
+            Some(g)
+        }
         None => None,
     };
-    let params = Params {
+    let mut params = Params {
         isovalue: iso,
         method: a.method,
         inside: a.inside,
         manifold_rule: !a.no_manifold_rule,
         ..Params::default()
     };
+    params.isovert.neighbourhood = a.neighbourhood.unwrap_or(if a.grad.is_some() {
+        shrec::gradient::EXACT_GRADIENT_NEIGHBOURHOOD
+    } else {
+        DEFAULT_COMPUTED_NEIGHBOURHOOD
+    });
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());
     let result = shrec::extract(&file.volume, gradients.as_ref(), &params, &mut sink);
@@ -327,7 +425,8 @@ pub struct SuiteArgs {
     /// --quick and all five for --full).
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<Method>>,
-    /// Comma-separated gradient sources (exact).
+    /// Comma-separated gradient sources: exact (the fields' own, k = 3), central or reliable
+    /// (computed from the scalars only, k = 7), or central-kN / reliable-kN for k = 5, 7, 9.
     #[arg(long, value_delimiter = ',')]
     pub gradients: Option<Vec<GradientSource>>,
     /// Comma-separated families (default: all four).

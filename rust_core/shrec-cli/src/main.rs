@@ -28,6 +28,8 @@ enum Command {
     Gen(commands::GenArgs),
     /// Extract an isosurface from a NRRD volume.
     Extract(commands::ExtractArgs),
+    /// Compute gradients from a NRRD scalar volume (central differences or reliable gradients).
+    Grad(commands::GradArgs),
     /// Measure a mesh: validity, the sharp-edge degree test and, against an ideal mesh, angle distance.
     Eval(commands::EvalArgs),
     /// Run the benchmark suite and print its tables.
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Gen(a) => commands::gen(a),
         Command::Extract(a) => commands::extract(a),
+        Command::Grad(a) => commands::grad(a),
         Command::Eval(a) => commands::eval(a),
         Command::Suite(a) => commands::suite(a),
     };

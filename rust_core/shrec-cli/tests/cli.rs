@@ -133,8 +133,9 @@ fn user_errors_are_clear() {
         &p(dir.path(), "x.ply"),
     ]);
     assert!(e.contains("isovalue 1000 is outside the data range"), "{e}");
-    let e = err(&["extract", &vol, "-o", &p(dir.path(), "x.ply")]);
-    assert!(e.contains("method shrec needs gradients"), "{e}");
+    // Without --grad the gradients come from the scalars.
+    let out = ok(&["extract", &vol, "-o", &p(dir.path(), "x.ply")]);
+    assert!(out.contains("reliable gradients from the scalars"), "{out}");
     let e = err(&[
         "extract",
         &vol,
@@ -146,8 +147,59 @@ fn user_errors_are_clear() {
     assert!(e.contains("xyz"), "{e}");
     let e = err(&["gen", "sphere", "-o", &vol]);
     assert!(e.contains("sphere"), "{e}");
-    let e = err(&["suite", "--gradients", "reliable", "--seeds", "1"]);
-    assert!(e.contains("not available"), "{e}");
+    let e = err(&["suite", "--gradients", "reliable-k4", "--seeds", "1"]);
+    assert!(e.contains("k must be 3, 5, 7 or 9"), "{e}");
+    let e = err(&[
+        "extract",
+        &vol,
+        "--neighbourhood",
+        "6",
+        "-o",
+        &p(dir.path(), "x.ply"),
+    ]);
+    assert!(e.contains("k = 6 is not supported"), "{e}");
+}
+
+#[test]
+fn grad_writes_what_extract_computes() {
+    // `shrec grad` then `extract --grad` gives the same mesh as letting
+    // `extract` compute the same gradients itself, at the same k.
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "cannon.nrrd");
+    ok(&["gen", "cannon", "-o", &vol]);
+    for method in ["central", "reliable"] {
+        let grad = p(dir.path(), &format!("{method}.nrrd"));
+        let out = ok(&["grad", &vol, "--method", method, "-o", &grad]);
+        assert!(
+            out.contains(&format!("{method} gradients:")) && out.contains("vertices missing"),
+            "{out}"
+        );
+        let a = p(dir.path(), &format!("{method}-a.ply"));
+        let b = p(dir.path(), &format!("{method}-b.ply"));
+        ok(&[
+            "extract",
+            &vol,
+            "--grad",
+            &grad,
+            "--neighbourhood",
+            "7",
+            "-o",
+            &a,
+        ]);
+        ok(&["extract", &vol, "--gradients", method, "-o", &b]);
+        assert_eq!(
+            std::fs::read(&a).unwrap(),
+            std::fs::read(&b).unwrap(),
+            "{method}"
+        );
+    }
+    let e = err(&[
+        "grad",
+        &p(dir.path(), "none.nrrd"),
+        "-o",
+        &p(dir.path(), "g.nrrd"),
+    ]);
+    assert!(e.contains("none.nrrd"), "{e}");
 }
 
 #[test]

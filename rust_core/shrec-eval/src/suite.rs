@@ -7,36 +7,74 @@
 use crate::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
 use crate::metrics::{evaluate, EvalOptions, Report};
 use serde::{Deserialize, Serialize};
+use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
 use shrec::{extract, Gradients, Method, NoProgress, Params};
 use std::time::Instant;
+
+/// The neighbourhood k for computed gradients when a source does not name
+/// one (section 11: "k = 7 or 9" for gradients computed from the scalars).
+pub const DEFAULT_COMPUTED_NEIGHBOURHOOD: usize = 7;
 
 /// Where the gradients of a run come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GradientSource {
-    /// The analytic gradients of the field.
+    /// The analytic gradients of the field, with the 3x3x3 neighbourhood.
     Exact,
+    /// Central differences of the scalars, with neighbourhood k.
+    Central(usize),
+    /// Reliable gradients of the scalars (missing near features), with
+    /// neighbourhood k (section 9, the algorithm notes).
+    Reliable(usize),
 }
 
 impl GradientSource {
-    pub const ALL: [GradientSource; 1] = [GradientSource::Exact];
-
-    pub fn name(self) -> &'static str {
+    /// How runs name the source: `exact`, `central-k7`, `reliable-k9`.
+    pub fn name(self) -> String {
         match self {
-            Self::Exact => "exact",
+            Self::Exact => "exact".into(),
+            Self::Central(k) => format!("central-k{k}"),
+            Self::Reliable(k) => format!("reliable-k{k}"),
+        }
+    }
+
+    /// The gradient neighbourhood k of section 9.
+    pub fn neighbourhood(self) -> usize {
+        match self {
+            Self::Exact => shrec::gradient::EXACT_GRADIENT_NEIGHBOURHOOD,
+            Self::Central(k) | Self::Reliable(k) => k,
         }
     }
 }
 
 impl std::str::FromStr for GradientSource {
     type Err = String;
+    /// `exact`, `central`, `reliable` (k = 7), or `central-kN`, `reliable-kN`.
     fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "exact" => Ok(Self::Exact),
-            "reliable" | "central" => Err(format!(
-                "gradients \"{s}\" are not available in this build yet; available: exact"
+        let lower = s.to_ascii_lowercase();
+        let (kind, k) = match lower.split_once("-k") {
+            Some((kind, k)) => {
+                let k: usize = k
+                    .parse()
+                    .map_err(|_| format!("gradient source \"{s}\": k must be a number"))?;
+                (kind.to_string(), Some(k))
+            }
+            None => (lower, None),
+        };
+        let k_ok = |k: usize| -> Result<usize, String> {
+            shrec::gradient::check_neighbourhood(k)
+                .map(|_| k)
+                .map_err(|e| format!("gradient source \"{s}\": {e}"))
+        };
+        match (kind.as_str(), k) {
+            ("exact", None) => Ok(Self::Exact),
+            ("central", k) => Ok(Self::Central(k_ok(k.unwrap_or(DEFAULT_COMPUTED_NEIGHBOURHOOD))?)),
+            ("reliable", k) => Ok(Self::Reliable(k_ok(
+                k.unwrap_or(DEFAULT_COMPUTED_NEIGHBOURHOOD),
+            )?)),
+            _ => Err(format!(
+                "unknown gradient source \"{s}\": expected exact, central, reliable, central-kN or reliable-kN"
             )),
-            _ => Err(format!("unknown gradient source \"{s}\": expected exact")),
         }
     }
 }
@@ -169,7 +207,7 @@ fn run_volume(
         for &g in &config.gradients {
             for &m in &config.methods {
                 let mut r = base.clone();
-                r.gradients = Some(g.name().into());
+                r.gradients = Some(g.name());
                 r.method = Some(m.name().into());
                 f(&mut r);
                 out.push(r);
@@ -194,20 +232,34 @@ fn run_volume(
     };
     let mut out = Vec::new();
     for &g in &config.gradients {
-        let (gradients, gradient_seconds): (&Gradients, f64) = match g {
-            GradientSource::Exact => (&generated.gradients, 0.0),
+        // Computed gradients see the scalars only, as a scan's would.
+        let t = Instant::now();
+        let computed: Option<Gradients> = match g {
+            GradientSource::Exact => None,
+            GradientSource::Central(_) => Some(central_differences(&generated.volume)),
+            GradientSource::Reliable(_) => Some(reliable_gradients(
+                &generated.volume,
+                &ReliableParams::default(),
+            )),
         };
+        let gradient_seconds = if computed.is_some() {
+            t.elapsed().as_secs_f64()
+        } else {
+            0.0
+        };
+        let gradients: &Gradients = computed.as_ref().unwrap_or(&generated.gradients);
         for &m in &config.methods {
             let mut r = base.clone();
             r.dims = Some(grid.dims());
-            r.gradients = Some(g.name().into());
+            r.gradients = Some(g.name());
             r.method = Some(m.name().into());
             r.gradient_seconds = Some(gradient_seconds);
-            let params = Params {
+            let mut params = Params {
                 isovalue: generated.isovalue,
                 method: m,
                 ..Params::default()
             };
+            params.isovert.neighbourhood = g.neighbourhood();
             let mut times = Vec::new();
             let mut result = None;
             for _ in 0..config.repeats.max(1) {
@@ -406,4 +458,36 @@ pub fn format_table(summaries: &[Summary], threads: usize) -> String {
     }
     let _ = writeln!(t, "threads: {threads}; angle distances in degrees; >30/>40/>50: most triangles over that angle in one run");
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gradient_sources_parse_with_their_neighbourhood() {
+        let parse = |s: &str| s.parse::<GradientSource>();
+        assert_eq!(parse("exact"), Ok(GradientSource::Exact));
+        assert_eq!(parse("Reliable"), Ok(GradientSource::Reliable(7)));
+        assert_eq!(parse("central"), Ok(GradientSource::Central(7)));
+        assert_eq!(parse("reliable-k9"), Ok(GradientSource::Reliable(9)));
+        assert_eq!(parse("central-k5"), Ok(GradientSource::Central(5)));
+        for (s, k) in [("exact", 3), ("reliable-k9", 9), ("central", 7)] {
+            let g = parse(s).unwrap();
+            assert_eq!(g.neighbourhood(), k);
+            assert_eq!(parse(&g.name()), Ok(g), "{s}");
+        }
+        assert!(parse("reliable-k4")
+            .unwrap_err()
+            .contains("k must be 3, 5, 7 or 9"));
+        assert!(parse("reliable-kx")
+            .unwrap_err()
+            .contains("k must be a number"));
+        assert!(parse("exact-k5")
+            .unwrap_err()
+            .contains("unknown gradient source"));
+        assert!(parse("sobel")
+            .unwrap_err()
+            .contains("unknown gradient source"));
+    }
 }
