@@ -37,8 +37,16 @@ fn main() {
         method,
         ..base
     };
+    // grad=reliable or grad=central: gradients from the scalars (set k with
+    // params={"isovert":{"neighbourhood":7}}).
+    let computed = args.iter().find_map(|a| a.strip_prefix("grad=")).map(|m| match m {
+        "reliable" => shrec::gradient::reliable_gradients(&g.volume, &Default::default()),
+        "central" => shrec::gradient::central_differences(&g.volume),
+        other => panic!("grad={other}: expected reliable or central"),
+    });
+    let gradients = computed.as_ref().unwrap_or(&g.gradients);
     let (ex, tr) =
-        extract_traced(&g.volume, Some(&g.gradients), &params, &mut NoProgress).expect("extract");
+        extract_traced(&g.volume, Some(gradients), &params, &mut NoProgress).expect("extract");
     println!("{:?}", ex.stats);
     let scan = shrec::scan::CubeScan::new(&g.volume, g.isovalue);
     let polys = shrec::dual::quads(&g.volume, &scan, &tr.dual);
@@ -253,7 +261,7 @@ fn main() {
         if args.iter().any(|x| x == "planes") {
             print_planes(
                 &g.volume,
-                &g.gradients,
+                gradients,
                 &params,
                 [c[0], c[1], c[2]].map(|x| x as usize),
             );
@@ -432,7 +440,7 @@ fn print_planes(
 ) {
     let grid = volume.grid();
     let Ok(mut selector) =
-        shrec::gradient::GradientSelector::new(volume, gradients, params.isovalue, 3)
+        shrec::gradient::GradientSelector::new(volume, gradients, params.isovalue, params.isovert.neighbourhood)
     else {
         return;
     };
