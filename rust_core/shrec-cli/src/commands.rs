@@ -3,7 +3,7 @@
 use crate::progress::{bar, spinner, StageBar};
 use clap::Args;
 use shrec::{Inside, Method, Params};
-use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
+use shrec_eval::families::{generate, generate_ct, CtParams, Family, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{evaluate, EvalOptions, Report};
 use shrec_eval::suite::{
     format_table, run_suite, summarize, GradientSource, RunRecord, SuiteConfig,
@@ -45,11 +45,24 @@ pub struct GenArgs {
     /// Compress the volumes with gzip.
     #[arg(long)]
     pub gzip: bool,
+    /// Write a CT-like volume instead of the distance field: 16-bit intensities, material
+    /// bright, air dark, blurred and noisy (see --psf, --noise). No exact gradients then.
+    #[arg(long)]
+    pub ct: bool,
+    /// CT: point-spread sigma in cubes of the finest spacing.
+    #[arg(long, default_value_t = 0.7)]
+    pub psf: f64,
+    /// CT: noise standard deviation as a fraction of the material/air contrast.
+    #[arg(long, default_value_t = 0.01)]
+    pub noise: f64,
 }
 
 pub fn gen(a: GenArgs) -> CmdResult {
     let spacing = [a.spacing[0], a.spacing[1], a.spacing[2]];
     let t = Instant::now();
+    if a.ct {
+        return gen_ct(&a, spacing, t);
+    }
     let g =
         generate(a.family, a.seed, spacing).map_err(|e| format!("generating {}: {e}", a.family))?;
     let grid = *g.volume.grid();
@@ -172,6 +185,55 @@ pub fn grad(a: GradArgs) -> CmdResult {
         seconds,
         a.output.display()
     );
+    Ok(())
+}
+
+/// `shrec gen --ct`: the CT-like volume of the family's object.
+fn gen_ct(a: &GenArgs, spacing: [f64; 3], t: Instant) -> CmdResult {
+    if a.grad_out.is_some() {
+        return Err("--grad-out: a CT-like volume has no exact gradients; use shrec grad".into());
+    }
+    let params = CtParams {
+        psf_sigma_cubes: a.psf,
+        noise_fraction: a.noise,
+        ..CtParams::default()
+    };
+    let g = generate_ct(a.family, a.seed, spacing, &params)
+        .map_err(|e| format!("generating a CT-like {}: {e}", a.family))?;
+    let opts = WriteOptions {
+        encoding: if a.gzip {
+            Encoding::Gzip
+        } else {
+            Encoding::Raw
+        },
+        key_values: vec![
+            (ISOVALUE_KEY.into(), format!("{}", g.isovalue)),
+            (FAMILY_KEY.into(), a.family.name().into()),
+            ("shrec_seed".into(), a.seed.to_string()),
+            ("shrec_ct_psf".into(), a.psf.to_string()),
+            ("shrec_ct_noise".into(), a.noise.to_string()),
+        ],
+    };
+    write_scalar_volume(&a.output, &g.volume, &opts)
+        .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
+    if let Some(p) = &a.ideal_out {
+        let ideal = g
+            .instance
+            .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
+        let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
+        write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
+    }
+    println!(
+        "CT-like {} seed {}: {:?} vertices, psf {} cubes, noise {} of the contrast, {:.3} s -> {}",
+        a.family,
+        a.seed,
+        g.volume.grid().dims(),
+        a.psf,
+        a.noise,
+        t.elapsed().as_secs_f64(),
+        a.output.display()
+    );
+    println!("isovalue: {}", g.isovalue);
     Ok(())
 }
 
@@ -435,6 +497,13 @@ pub struct SuiteArgs {
     /// Volumes per family (seeds 1..=N), overriding --quick/--full.
     #[arg(long)]
     pub seeds: Option<usize>,
+    /// Run CT-like volumes instead of the distance fields, one per noise level (fractions of
+    /// the material/air contrast, e.g. 0.005,0.01,0.02), with computed gradients.
+    #[arg(long, value_delimiter = ',')]
+    pub ct_noise: Option<Vec<f64>>,
+    /// Point-spread sigma of the CT-like volumes, in cubes of the finest spacing.
+    #[arg(long, default_value_t = 0.7)]
+    pub ct_psf: f64,
     /// Run only the isotropic spacing 1, 1, 1.
     #[arg(long)]
     pub isotropic_only: bool,
@@ -460,6 +529,13 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
     };
     if let Some(m) = a.methods {
         config.methods = m;
+    }
+    if let Some(n) = a.ct_noise {
+        config.ct_noise = n;
+        config.ct_psf = a.ct_psf;
+        if !config.ct_noise.is_empty() && config.gradients == [GradientSource::Exact] {
+            config.gradients = vec![GradientSource::Reliable(DEFAULT_COMPUTED_NEIGHBOURHOOD)];
+        }
     }
     if let Some(g) = a.gradients {
         config.gradients = g;

@@ -203,6 +203,48 @@ fn grad_writes_what_extract_computes() {
 }
 
 #[test]
+fn ct_like_volumes_extract_from_their_scalars() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "ct.nrrd");
+    let out = ok(&["gen", "cannon", "--ct", "--noise", "0.02", "-o", &vol]);
+    assert!(
+        out.contains("CT-like cannon") && out.contains("isovalue: 2000"),
+        "{out}"
+    );
+    let mesh = p(dir.path(), "ct.ply");
+    let out = ok(&["extract", &vol, "-o", &mesh]);
+    assert!(out.contains("solid above the isovalue"), "{out}");
+    let e = err(&[
+        "gen",
+        "cannon",
+        "--ct",
+        "-o",
+        &vol,
+        "--grad-out",
+        &p(dir.path(), "g.nrrd"),
+    ]);
+    assert!(e.contains("no exact gradients"), "{e}");
+    let out = ok(&[
+        "suite",
+        "--families",
+        "cannon",
+        "--seeds",
+        "1",
+        "--isotropic-only",
+        "--methods",
+        "shrec",
+        "--ct-noise",
+        "0.005,0.02",
+    ]);
+    assert!(
+        out.contains("reliable-k7-ct0.5")
+            && out.contains("reliable-k7-ct2")
+            && out.contains("2 runs"),
+        "{out}"
+    );
+}
+
+#[test]
 fn suite_writes_json_and_charts() {
     let dir = tempfile::tempdir().unwrap();
     let json = p(dir.path(), "r.json");

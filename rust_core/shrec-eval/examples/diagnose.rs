@@ -39,11 +39,14 @@ fn main() {
     };
     // grad=reliable or grad=central: gradients from the scalars (set k with
     // params={"isovert":{"neighbourhood":7}}).
-    let computed = args.iter().find_map(|a| a.strip_prefix("grad=")).map(|m| match m {
-        "reliable" => shrec::gradient::reliable_gradients(&g.volume, &Default::default()),
-        "central" => shrec::gradient::central_differences(&g.volume),
-        other => panic!("grad={other}: expected reliable or central"),
-    });
+    let computed = args
+        .iter()
+        .find_map(|a| a.strip_prefix("grad="))
+        .map(|m| match m {
+            "reliable" => shrec::gradient::reliable_gradients(&g.volume, &Default::default()),
+            "central" => shrec::gradient::central_differences(&g.volume),
+            other => panic!("grad={other}: expected reliable or central"),
+        });
     let gradients = computed.as_ref().unwrap_or(&g.gradients);
     let (ex, tr) =
         extract_traced(&g.volume, Some(gradients), &params, &mut NoProgress).expect("extract");
@@ -439,9 +442,12 @@ fn print_planes(
     c: [usize; 3],
 ) {
     let grid = volume.grid();
-    let Ok(mut selector) =
-        shrec::gradient::GradientSelector::new(volume, gradients, params.isovalue, params.isovert.neighbourhood)
-    else {
+    let Ok(mut selector) = shrec::gradient::GradientSelector::new(
+        volume,
+        gradients,
+        params.isovalue,
+        params.isovert.neighbourhood,
+    ) else {
         return;
     };
     let mut planes = Vec::new();

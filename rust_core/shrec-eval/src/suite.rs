@@ -4,7 +4,7 @@
 //! measured against its ideal mesh. A run that fails records its message and
 //! the suite goes on.
 
-use crate::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
+use crate::families::{generate, generate_ct, CtParams, Family, DEFAULT_IDEAL_RESOLUTION};
 use crate::metrics::{evaluate, EvalOptions, Report};
 use serde::{Deserialize, Serialize};
 use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
@@ -120,6 +120,11 @@ pub struct SuiteConfig {
     /// Extractions per run; the median time is reported.
     pub repeats: usize,
     pub eps: f64,
+    /// Noise levels (fractions of the material/air contrast) of CT-like
+    /// volumes to run instead of the distance fields; empty for the fields.
+    pub ct_noise: Vec<f64>,
+    /// Point-spread sigma of the CT-like volumes, in cubes.
+    pub ct_psf: f64,
 }
 
 /// The spacing the suite uses to exercise section 10.1.
@@ -139,6 +144,8 @@ impl SuiteConfig {
             spacings: vec![[1.0; 3], ANISOTROPIC_SPACING],
             repeats: 1,
             eps: 0.01,
+            ct_noise: Vec::new(),
+            ct_psf: CtParams::default().psf_sigma_cubes,
         }
     }
 
@@ -160,7 +167,10 @@ impl SuiteConfig {
 
     /// Number of runs this configuration makes.
     pub fn num_runs(&self) -> usize {
-        let per_volume = self.methods.len() * self.gradients.len() * self.spacings.len();
+        let per_volume = self.methods.len()
+            * self.gradients.len()
+            * self.spacings.len()
+            * self.ct_noise.len().max(1);
         self.families
             .iter()
             .map(|&f| self.seeds(f) * per_volume)
@@ -188,18 +198,80 @@ pub fn run_suite(config: &SuiteConfig, mut on_run: impl FnMut(&RunRecord)) -> Su
     }
 }
 
-/// All methods and gradient sources on one generated volume.
+/// All methods and gradient sources on one generated volume: the family's
+/// distance field, or one CT-like volume per noise level of
+/// [`SuiteConfig::ct_noise`].
 fn run_volume(
     config: &SuiteConfig,
     family: Family,
     seed: u64,
     spacing: [f64; 3],
 ) -> Vec<RunRecord> {
+    if config.ct_noise.is_empty() {
+        let generated = generate(family, seed, spacing).map_err(|e| e.to_string());
+        let data = generated.as_ref().map(|g| Data {
+            instance: &g.instance,
+            volume: &g.volume,
+            exact: Some(&g.gradients),
+            isovalue: g.isovalue,
+            label: String::new(),
+        });
+        return run_data(config, family, seed, spacing, data);
+    }
+    let mut out = Vec::new();
+    for &noise in &config.ct_noise {
+        let params = CtParams {
+            psf_sigma_cubes: config.ct_psf,
+            noise_fraction: noise,
+            ..CtParams::default()
+        };
+        let generated = generate_ct(family, seed, spacing, &params).map_err(|e| e.to_string());
+        let data = generated.as_ref().map(|g| Data {
+            instance: &g.instance,
+            volume: &g.volume,
+            exact: None,
+            isovalue: g.isovalue,
+            label: ct_label(config.ct_psf, noise),
+        });
+        out.extend(run_data(config, family, seed, spacing, data));
+    }
+    out
+}
+
+/// How runs on CT-like volumes name their gradients' data: `-ct1` for 1%
+/// noise, `-ct0.5psf1` when the point-spread sigma is not 0.7 cubes.
+fn ct_label(psf: f64, noise: f64) -> String {
+    let psf_part = if psf == CtParams::default().psf_sigma_cubes {
+        String::new()
+    } else {
+        format!("psf{psf}")
+    };
+    format!("-ct{}{psf_part}", noise * 100.0)
+}
+
+/// One volume to run: its object, scalars, exact gradients if it has them.
+struct Data<'a> {
+    instance: &'a crate::families::Instance,
+    volume: &'a shrec::Volume,
+    exact: Option<&'a Gradients>,
+    isovalue: f64,
+    /// Appended to the gradient source's name (empty for distance fields).
+    label: String,
+}
+
+fn run_data(
+    config: &SuiteConfig,
+    family: Family,
+    seed: u64,
+    spacing: [f64; 3],
+    data: Result<Data, &String>,
+) -> Vec<RunRecord> {
+    let label = data.as_ref().map(|d| d.label.clone()).unwrap_or_default();
     let base = RunRecord {
         family: Some(family),
         seed: Some(seed),
         spacing: Some(spacing),
-        isovalue: Some(family.isovalue()),
+        isovalue: Some(data.as_ref().map_or(family.isovalue(), |d| d.isovalue)),
         ..RunRecord::default()
     };
     let each = |f: &dyn Fn(&mut RunRecord)| -> Vec<RunRecord> {
@@ -207,7 +279,7 @@ fn run_volume(
         for &g in &config.gradients {
             for &m in &config.methods {
                 let mut r = base.clone();
-                r.gradients = Some(g.name());
+                r.gradients = Some(g.name() + &label);
                 r.method = Some(m.name().into());
                 f(&mut r);
                 out.push(r);
@@ -215,12 +287,12 @@ fn run_volume(
         }
         out
     };
-    let generated = match generate(family, seed, spacing) {
-        Ok(g) => g,
+    let data = match data {
+        Ok(d) => d,
         Err(e) => return each(&|r| r.error = Some(format!("generating the volume: {e}"))),
     };
-    let grid = *generated.volume.grid();
-    let ideal = generated
+    let grid = *data.volume.grid();
+    let ideal = data
         .instance
         .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * min3(spacing));
     let opts = EvalOptions {
@@ -236,26 +308,34 @@ fn run_volume(
         let t = Instant::now();
         let computed: Option<Gradients> = match g {
             GradientSource::Exact => None,
-            GradientSource::Central(_) => Some(central_differences(&generated.volume)),
-            GradientSource::Reliable(_) => Some(reliable_gradients(
-                &generated.volume,
-                &ReliableParams::default(),
-            )),
+            GradientSource::Central(_) => Some(central_differences(data.volume)),
+            GradientSource::Reliable(_) => {
+                Some(reliable_gradients(data.volume, &ReliableParams::default()))
+            }
         };
         let gradient_seconds = if computed.is_some() {
             t.elapsed().as_secs_f64()
         } else {
             0.0
         };
-        let gradients: &Gradients = computed.as_ref().unwrap_or(&generated.gradients);
+        let Some(gradients) = computed.as_ref().or(data.exact) else {
+            for &m in &config.methods {
+                let mut r = base.clone();
+                r.gradients = Some(g.name() + &label);
+                r.method = Some(m.name().into());
+                r.error = Some("exact gradients are not defined for CT-like volumes".into());
+                out.push(r);
+            }
+            continue;
+        };
         for &m in &config.methods {
             let mut r = base.clone();
             r.dims = Some(grid.dims());
-            r.gradients = Some(g.name());
+            r.gradients = Some(g.name() + &label);
             r.method = Some(m.name().into());
             r.gradient_seconds = Some(gradient_seconds);
             let mut params = Params {
-                isovalue: generated.isovalue,
+                isovalue: data.isovalue,
                 method: m,
                 ..Params::default()
             };
@@ -264,7 +344,7 @@ fn run_volume(
             let mut result = None;
             for _ in 0..config.repeats.max(1) {
                 let t = Instant::now();
-                let e = extract(&generated.volume, Some(gradients), &params, &mut NoProgress);
+                let e = extract(data.volume, Some(gradients), &params, &mut NoProgress);
                 times.push(t.elapsed().as_secs_f64());
                 result = Some(e);
             }
