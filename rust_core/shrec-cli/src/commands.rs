@@ -57,6 +57,44 @@ pub struct GenArgs {
     pub noise: f64,
 }
 
+/// NRRD output options: gzip or raw, with these header key/values.
+fn write_options(gzip: bool, key_values: Vec<(String, String)>) -> WriteOptions {
+    WriteOptions {
+        encoding: if gzip { Encoding::Gzip } else { Encoding::Raw },
+        key_values,
+    }
+}
+
+/// What `shrec gen` records in the header (the isovalue, which `shrec
+/// extract` uses when `--iso` is not given, the family and the seed).
+fn gen_keys(a: &GenArgs, isovalue: f64) -> Vec<(String, String)> {
+    vec![
+        (ISOVALUE_KEY.into(), format!("{isovalue}")),
+        (FAMILY_KEY.into(), a.family.name().into()),
+        ("shrec_seed".into(), a.seed.to_string()),
+    ]
+}
+
+/// Write the ideal mesh of `instance`'s level set at the resolution the
+/// suite measures against.
+fn write_ideal(
+    instance: &shrec_eval::families::Instance,
+    spacing: [f64; 3],
+    p: &Path,
+) -> CmdResult {
+    let ideal =
+        instance.ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
+    let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
+    write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
+    println!(
+        "ideal mesh: {} vertices, {} triangles -> {}",
+        ideal.num_vertices(),
+        ideal.num_triangles(),
+        p.display()
+    );
+    Ok(())
+}
+
 pub fn gen(a: GenArgs) -> CmdResult {
     let spacing = [a.spacing[0], a.spacing[1], a.spacing[2]];
     let t = Instant::now();
@@ -66,18 +104,7 @@ pub fn gen(a: GenArgs) -> CmdResult {
     let g =
         generate(a.family, a.seed, spacing).map_err(|e| format!("generating {}: {e}", a.family))?;
     let grid = *g.volume.grid();
-    let opts = WriteOptions {
-        encoding: if a.gzip {
-            Encoding::Gzip
-        } else {
-            Encoding::Raw
-        },
-        key_values: vec![
-            (ISOVALUE_KEY.into(), format!("{}", g.isovalue)),
-            (FAMILY_KEY.into(), a.family.name().into()),
-            ("shrec_seed".into(), a.seed.to_string()),
-        ],
-    };
+    let opts = write_options(a.gzip, gen_keys(&a, g.isovalue));
     write_scalar_volume(&a.output, &g.volume, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
     if let Some(p) = &a.grad_out {
@@ -85,17 +112,7 @@ pub fn gen(a: GenArgs) -> CmdResult {
             .map_err(|e| format!("writing {}: {e}", p.display()))?;
     }
     if let Some(p) = &a.ideal_out {
-        let ideal = g
-            .instance
-            .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
-        let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
-        write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
-        println!(
-            "ideal mesh: {} vertices, {} triangles -> {}",
-            ideal.num_vertices(),
-            ideal.num_triangles(),
-            p.display()
-        );
+        write_ideal(&g.instance, spacing, p)?;
     }
     let d = grid.dims();
     println!(
@@ -164,14 +181,7 @@ pub fn grad(a: GradArgs) -> CmdResult {
     let t = Instant::now();
     let g = a.method.compute(&file.volume);
     let seconds = t.elapsed().as_secs_f64();
-    let opts = WriteOptions {
-        encoding: if a.gzip {
-            Encoding::Gzip
-        } else {
-            Encoding::Raw
-        },
-        key_values: Vec::new(),
-    };
+    let opts = write_options(a.gzip, Vec::new());
     write_gradient_volume(&a.output, file.volume.grid(), &g, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
     let missing = (0..g.values().len())
@@ -200,28 +210,14 @@ fn gen_ct(a: &GenArgs, spacing: [f64; 3], t: Instant) -> CmdResult {
     };
     let g = generate_ct(a.family, a.seed, spacing, &params)
         .map_err(|e| format!("generating a CT-like {}: {e}", a.family))?;
-    let opts = WriteOptions {
-        encoding: if a.gzip {
-            Encoding::Gzip
-        } else {
-            Encoding::Raw
-        },
-        key_values: vec![
-            (ISOVALUE_KEY.into(), format!("{}", g.isovalue)),
-            (FAMILY_KEY.into(), a.family.name().into()),
-            ("shrec_seed".into(), a.seed.to_string()),
-            ("shrec_ct_psf".into(), a.psf.to_string()),
-            ("shrec_ct_noise".into(), a.noise.to_string()),
-        ],
-    };
+    let mut keys = gen_keys(a, g.isovalue);
+    keys.push(("shrec_ct_psf".into(), a.psf.to_string()));
+    keys.push(("shrec_ct_noise".into(), a.noise.to_string()));
+    let opts = write_options(a.gzip, keys);
     write_scalar_volume(&a.output, &g.volume, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
     if let Some(p) = &a.ideal_out {
-        let ideal = g
-            .instance
-            .ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
-        let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
-        write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
+        write_ideal(&g.instance, spacing, p)?;
     }
     println!(
         "CT-like {} seed {}: {:?} vertices, psf {} cubes, noise {} of the contrast, {:.3} s -> {}",

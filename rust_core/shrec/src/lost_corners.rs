@@ -140,18 +140,22 @@ pub fn reattach_lost_corners(
     reverse: bool,
 ) -> Option<Reattached> {
     let mut current: Option<Reattached> = None;
+    // Which vertices have triangles: built once, and again only after a
+    // reattachment changed the triangles.
+    let used_by = |tris: &[[u32; 3]]| -> HashSet<u32> { tris.iter().flatten().copied().collect() };
+    let mut used_cache: Option<HashSet<u32>> = None;
     for &s in &selection.order {
         let s = s as usize;
         if isov[s].kind != FeatureKind::Corner {
             continue;
         }
         let tris = current.as_ref().map_or(triangles, |r| &r.triangles);
+        let used = used_cache.get_or_insert_with(|| used_by(tris));
         let rep = dv.first_vertex[s];
-        let used: HashSet<u32> = tris.iter().flatten().copied().collect();
         if used.contains(&rep) {
             continue;
         }
-        let found = candidates(grid, scan, dv, map, vertex_map, kinds, &used, positions, s);
+        let found = candidates(grid, scan, dv, map, vertex_map, kinds, used, positions, s);
         // All unmerged ones first (the faces meet at one point, and one left
         // out would lie on a chain through it), then the nearest alone, then
         // the nearest vertex of a chain leading to the corner.
@@ -182,6 +186,7 @@ pub fn reattach_lost_corners(
                     triangles: new_tris,
                     removed_fins: fins,
                 });
+                used_cache = None;
                 break;
             }
         }
