@@ -354,6 +354,51 @@ fn main() {
             edges.entry((a.min(b), a.max(b))).or_default().push(ti);
         }
     }
+    // nonmanifold: every edge with other than two triangles, the triangles
+    // and the quadrilaterals they came from.
+    if args.iter().any(|a| a == "nonmanifold") {
+        let mut sv: Vec<u32> =
+            shrec::pockets::singular_vertices(&tr.triangles, tr.unit_positions.len())
+                .into_iter()
+                .collect();
+        sv.sort_unstable();
+        for v in sv {
+            println!("singular vertex {}", describe(v));
+            for (t, tri) in tr.triangles.iter().enumerate() {
+                if tri.contains(&v) {
+                    println!("   triangle {t}: {tri:?}");
+                    for x in tri {
+                        if *x != v {
+                            println!("     {}", describe(*x));
+                        }
+                    }
+                }
+            }
+        }
+        let mut bad: Vec<_> = edges.iter().filter(|(_, ts)| ts.len() != 2).collect();
+        bad.sort_by_key(|(k, _)| **k);
+        for (&(a, b), ts) in bad {
+            println!("edge v{a}-v{b} in {} triangles", ts.len());
+            println!("   {}", describe(a));
+            println!("   {}", describe(b));
+            for &t in ts {
+                let tri = tr.triangles[t];
+                println!("   triangle {t}: {tri:?}");
+                for v in tri {
+                    if v != a && v != b {
+                        println!("     {}", describe(v));
+                    }
+                }
+                for q in &polys {
+                    let m = q.map(|v| tr.vertex_map[v as usize]);
+                    if tri.iter().all(|t| m.contains(t)) {
+                        println!("     from quad {q:?} -> {m:?}");
+                    }
+                }
+            }
+        }
+        return;
+    }
     if let Some(vs) = args.iter().find_map(|a| a.strip_prefix("star=")) {
         for v in vs.split(',').map(|x| x.parse::<u32>().expect("star=V")) {
             println!("star of {}", describe(v));

@@ -125,6 +125,8 @@ pub struct SuiteConfig {
     pub ct_noise: Vec<f64>,
     /// Point-spread sigma of the CT-like volumes, in cubes.
     pub ct_psf: f64,
+    /// The thresholds of the reliable gradients.
+    pub reliable: ReliableParams,
 }
 
 /// The spacing the suite uses to exercise section 10.1.
@@ -146,6 +148,7 @@ impl SuiteConfig {
             eps: 0.01,
             ct_noise: Vec::new(),
             ct_psf: CtParams::default().psf_sigma_cubes,
+            reliable: ReliableParams::default(),
         }
     }
 
@@ -309,9 +312,7 @@ fn run_data(
         let computed: Option<Gradients> = match g {
             GradientSource::Exact => None,
             GradientSource::Central(_) => Some(central_differences(data.volume)),
-            GradientSource::Reliable(_) => {
-                Some(reliable_gradients(data.volume, &ReliableParams::default()))
-            }
+            GradientSource::Reliable(_) => Some(reliable_gradients(data.volume, &config.reliable)),
         };
         let gradient_seconds = if computed.is_some() {
             t.elapsed().as_secs_f64()

@@ -18,6 +18,8 @@ use crate::mesh::FeatureKind;
 use crate::mesh::Mesh;
 use crate::needles::{collapse_needles, NeedleParams};
 use crate::orientation::Inside;
+use crate::pinches::heal_pinches;
+use crate::pockets::remove_pockets;
 use crate::progress::Progress;
 use crate::scan::CubeScan;
 use crate::select::{select_feature_cubes, select_mergesharp, SelectParams};
@@ -177,6 +179,12 @@ pub struct Stats {
     /// Pairs of opposite triangles on the same vertices removed
     /// ([`crate::collapse::remove_opposite_pairs`]).
     pub removed_fins: usize,
+    /// Triangles of pockets removed, closed pieces folded flat against the
+    /// surface ([`crate::pockets`]).
+    pub removed_pockets: usize,
+    /// Dual vertices whose target changed to repair a pinched edge or
+    /// vertex ([`crate::pinches`]).
+    pub healed_pinches: usize,
     pub vertices: usize,
     pub triangles: usize,
     /// Wall time of each stage in seconds, in the order they ran.
@@ -476,6 +484,14 @@ fn sharp(
     let mut triangles = collapse_quads(&full_quads, &vertex_map, &positions, !face_positive);
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
+        stages.stats.removed_pockets = remove_pockets(&mut triangles, &positions);
+        stages.stats.healed_pinches = heal_pinches(
+            &full_quads,
+            &mut vertex_map,
+            &positions,
+            &mut triangles,
+            !face_positive,
+        );
         if let Some(r) = reattach_lost_corners(
             grid,
             scan,
@@ -526,6 +542,7 @@ fn sharp(
             &params.crease_repair,
         );
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
+        stages.stats.removed_pockets += remove_pockets(&mut triangles, &positions);
         if n > 0 || stages.stats.snapped_corners > 0 || stages.stats.placed_corners > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
         }

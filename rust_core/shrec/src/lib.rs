@@ -23,6 +23,8 @@ pub mod merge;
 pub mod mesh;
 pub mod needles;
 pub mod orientation;
+pub mod pinches;
+pub mod pockets;
 pub mod progress;
 pub mod scan;
 pub mod select;

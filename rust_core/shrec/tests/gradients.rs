@@ -4,7 +4,7 @@
 //! edges, on the grid boundary and on degenerate input, and determinism
 //! across rayon thread counts.
 
-use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
+use shrec::gradient::{central_differences, reliable_gradients, ReliabilityTest, ReliableParams};
 use shrec::{Gradients, Grid, Volume};
 
 fn sample(grid: Grid, f: impl Fn([f64; 3]) -> f64) -> Volume {
@@ -112,6 +112,15 @@ fn busy_field() -> Volume {
     })
 }
 
+/// The notes' curvature test (the tests below that describe its exclusion
+/// zones use it explicitly; the default is the neighbour test).
+fn curvature() -> ReliableParams {
+    ReliableParams {
+        test: ReliabilityTest::Curvature,
+        ..ReliableParams::default()
+    }
+}
+
 fn bits(g: &Gradients) -> Vec<[u32; 3]> {
     g.values().iter().map(|v| v.map(f32::to_bits)).collect()
 }
@@ -119,8 +128,7 @@ fn bits(g: &Gradients) -> Vec<[u32; 3]> {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let volume = busy_field();
-    let params = ReliableParams::default();
-    let run = |threads: usize| {
+    let run = |threads: usize, params: &ReliableParams| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -128,17 +136,19 @@ fn results_do_not_depend_on_the_thread_count() {
         pool.install(|| {
             (
                 bits(&central_differences(&volume)),
-                bits(&reliable_gradients(&volume, &params)),
+                bits(&reliable_gradients(&volume, params)),
             )
         })
     };
-    let (cd1, rg1) = run(1);
-    let (cd2, rg2) = run(2);
-    assert_eq!(cd1, cd2, "central differences");
-    assert_eq!(rg1, rg2, "reliable gradients");
-    // The field must exercise both outcomes for the comparison to mean much.
-    let kept = rg1.iter().filter(|g| g.iter().any(|&b| b != 0)).count();
-    assert!(kept > 0 && kept < rg1.len(), "{kept} of {} kept", rg1.len());
+    for params in [ReliableParams::default(), curvature()] {
+        let (cd1, rg1) = run(1, &params);
+        let (cd2, rg2) = run(2, &params);
+        assert_eq!(cd1, cd2, "central differences");
+        assert_eq!(rg1, rg2, "reliable gradients {:?}", params.test);
+        // The field must exercise both outcomes for the comparison to mean much.
+        let kept = rg1.iter().filter(|g| g.iter().any(|&b| b != 0)).count();
+        assert!(kept > 0 && kept < rg1.len(), "{kept} of {} kept", rg1.len());
+    }
 }
 
 #[test]
@@ -184,12 +194,12 @@ fn a_wedge_loses_exactly_the_gradients_within_two_steps_of_its_crease() {
     let (a, b) = (15.0, 14.0);
     let grid = Grid::new([30, 30, 14], [1.0; 3], [0.0; 3]).unwrap();
     let volume = sample(grid, |p| (p[0] - a).max(p[1] - b));
-    let with = reliable_gradients(&volume, &ReliableParams::default());
+    let with = reliable_gradients(&volume, &curvature());
     let without = reliable_gradients(
         &volume,
         &ReliableParams {
             extension_pass: false,
-            ..ReliableParams::default()
+            ..curvature()
         },
     );
     let dims = grid.dims();
@@ -258,7 +268,7 @@ fn a_cube_loses_the_gradients_next_to_its_edges_and_keeps_its_faces() {
     let half = 9.0;
     let f = linf_cube(centre, half);
     let volume = sample(grid, &f);
-    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let g = reliable_gradients(&volume, &curvature());
     let (mut edge_checked, mut face_checked) = (0, 0);
     for (v, [i, j, k]) in vertices(&grid) {
         let p = grid.position(i, j, k);
@@ -304,7 +314,7 @@ fn the_grid_boundary_is_never_trusted() {
     let grid = Grid::new([12, 11, 10], [1.0, 0.5, 2.0], [0.0; 3]).unwrap();
     let volume = sample(grid, |p| p[0] + 0.2 * p[1] - 0.1 * p[2]);
     let cd = central_differences(&volume);
-    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let g = reliable_gradients(&volume, &curvature());
     let dims = grid.dims();
     for (v, c) in vertices(&grid) {
         if grid.is_boundary_vertex(c[0], c[1], c[2]) {
@@ -335,7 +345,7 @@ fn non_finite_scalars_give_missing_not_nan_gradients() {
     values[grid.vertex_index(6, 6, 6)] = f32::NAN;
     values[grid.vertex_index(4, 7, 5)] = f32::INFINITY;
     let volume = Volume::new(grid, values).unwrap();
-    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let g = reliable_gradients(&volume, &curvature());
     assert!(g.values().iter().flatten().all(|x| x.is_finite()));
     assert!(
         g.get(grid.vertex_index(6, 7, 6)).is_none(),
@@ -356,6 +366,8 @@ fn params_default_to_the_notes_and_fill_gaps_from_defaults() {
     assert_eq!(d.prediction_angle_deg, 20.0);
     assert_eq!(d.orthogonal_agreement_angle_deg, 5.0);
     assert!(d.extension_pass);
+    assert_eq!(d.test, ReliabilityTest::Neighbours);
+    assert_eq!(d.neighbour_angle_deg, 10.0);
     let parsed: ReliableParams = serde_json::from_str("{}").unwrap();
     assert_eq!(parsed, d);
     let parsed: ReliableParams = serde_json::from_str(r#"{"prediction_angle_deg": 10}"#).unwrap();
@@ -363,4 +375,91 @@ fn params_default_to_the_notes_and_fill_gaps_from_defaults() {
     assert_eq!(parsed.orthogonal_angle_deg, 20.0);
     let back: ReliableParams = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
     assert_eq!(back, d);
+}
+
+/// The neighbour test on the wedge: central differences blend the two faces
+/// only on the crease plane d = 0 (a and b on grid vertices), and the layers
+/// d = +-1 each have a neighbour on their own face along every axis. So
+/// exactly the plane d = 0 is lost, and every kept gradient is exact.
+#[test]
+fn the_neighbour_test_loses_only_the_blended_crease_plane_of_a_wedge() {
+    let (a, b) = (15.0, 14.0);
+    let grid = Grid::new([30, 30, 14], [1.0; 3], [0.0; 3]).unwrap();
+    let volume = sample(grid, |p| (p[0] - a).max(p[1] - b));
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let mut kept_next_to_crease = 0;
+    for (v, c) in vertices(&grid) {
+        if grid.is_boundary_vertex(c[0], c[1], c[2]) {
+            assert!(g.get(v).is_none(), "grid boundary {c:?}");
+            continue;
+        }
+        let p = grid.position(c[0], c[1], c[2]);
+        let d = (p[0] - a) - (p[1] - b);
+        match g.get(v) {
+            Some(got) => {
+                assert!(d != 0.0, "{c:?} on the crease plane kept {got:?}");
+                let want = if d > 0.0 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                };
+                assert_eq!(got, want, "{c:?}");
+                kept_next_to_crease += usize::from(d.abs() == 1.0);
+            }
+            None => assert_eq!(d, 0.0, "{c:?} at {d} steps lost its gradient"),
+        }
+    }
+    assert!(kept_next_to_crease > 400, "{kept_next_to_crease}");
+}
+
+/// The neighbour test on a cube with edges between grid planes: a kept
+/// gradient near the surface is within the neighbour angle (10 degrees) of
+/// the face normal (a difference barely reaching across an edge blends a
+/// little of the other face in), and the vertices whose differences blend in
+/// more (20 degrees or more from the face) are all lost.
+#[test]
+fn the_neighbour_test_keeps_only_exact_gradients_on_a_cube() {
+    let grid = Grid::new([32, 32, 32], [1.0; 3], [0.0; 3]).unwrap();
+    let centre = [15.3, 16.6, 15.45];
+    let half = 8.8;
+    let f = linf_cube(centre, half);
+    let volume = sample(grid, &f);
+    let cd = central_differences(&volume);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let (mut kept, mut near, mut blends_lost) = (0, 0, 0);
+    let mut worst: f64 = 0.0;
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        if f(p).abs() > 1.5 || grid.is_boundary_vertex(i, j, k) {
+            continue;
+        }
+        near += 1;
+        let dist: [f64; 3] = std::array::from_fn(|t| (p[t] - centre[t]).abs());
+        let axis = (0..3).max_by(|&s, &t| dist[s].total_cmp(&dist[t])).unwrap();
+        let mut want = [0.0f64; 3];
+        want[axis] = if p[axis] > centre[axis] { 1.0 } else { -1.0 };
+        let blend = angle_deg(to_f64(cd.get(v).unwrap()), want);
+        match g.get(v) {
+            Some(got) => {
+                kept += 1;
+                let off = angle_deg(to_f64(got), want);
+                worst = worst.max(off);
+                assert!(
+                    off < 10.0,
+                    "{:?} kept a gradient {off} degrees off",
+                    [i, j, k]
+                );
+            }
+            None => blends_lost += usize::from(blend >= 20.0),
+        }
+        if blend >= 20.0 {
+            assert!(g.get(v).is_none(), "{:?} kept a blend", [i, j, k]);
+        }
+    }
+    assert!(kept * 10 > near * 8, "kept {kept} of {near}");
+    assert!(blends_lost > 50, "{blends_lost}");
+    assert!(
+        worst > 0.0,
+        "no blend kept at all: the test would not see one"
+    );
 }

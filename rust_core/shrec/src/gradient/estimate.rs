@@ -2,8 +2,10 @@
 //! them (CT scans; paper sections 9 and 13.2).
 //!
 //! [`central_differences`] is the plain estimate. [`reliable_gradients`]
-//! follows the algorithm notes' outline of the paper's reference [7]
-//! ("Reliable gradients from scalar data"). Near a sharp feature the gradient
+//! keeps a central difference only where its neighbours confirm it, with
+//! one of two tests ([`ReliabilityTest`]): the neighbour test (the default)
+//! or the algorithm notes' outline of the paper's reference [7] ("Reliable
+//! gradients from scalar data"), the curvature test. Near a sharp feature the gradient
 //! field is discontinuous, and a difference stencil that straddles the
 //! discontinuity returns a blend of the two sides: a plane that is tangent to
 //! neither face, which section 6.1 would turn into a wrong vertex location.
@@ -32,6 +34,33 @@
 //! first pass keeps four steps and more, the extension pass the third step.
 //! Where two creases meet, a vertex three steps from both has no confirmed
 //! neighbours to extend from and needs four from one of them.
+//!
+//! The curvature test is too strict for the suite. On a face at 45 degrees to
+//! two axes no axis runs across the surface, every direction must confirm n
+//! three steps out, and those steps reach the next face or cross a thin
+//! part: whole faces lose their gradients. On CT-like volumes the steps
+//! across the surface leave the blurred step within two cubes, where noise
+//! sets the direction, and 85 to 100% of the vertices near the surface are
+//! lost. The neighbour test asks less and looks closer:
+//!
+//! ```text
+//!   along each axis:      v-u     v     v+u
+//!                          n-     n     n+        keep v when, on every axis,
+//!                                                 n- or n+ is within 10 degrees of n
+//! ```
+//!
+//! A central difference is wrong only where its stencil (v-u to v+u)
+//! reaches across a crease. Then the neighbour on v's own side has a
+//! stencil on v's face alone (or reaching less far across), so the angle
+//! between the two is the error of v's difference itself; a vertex whose
+//! stencil stays on its face has a neighbour on the face along every axis
+//! that agrees exactly. Curved faces pass while the normal turns by less than
+//! the angle per step (radii above about 6 cubes); a blend passes only when
+//! it is within about the angle of its face. Measured on 2 seeds per family
+//! (`gradient_quality` example) near the surface: the curvature test keeps 29
+//! to 96% of the vertices of the distance fields and 0 to 15% on CT-like
+//! volumes; the neighbour test 79 to 99% (none off by more than 10 degrees)
+//! and 36 to 94% (1 to 2% off by more than 10).
 //!
 //! Everything works on world gradients, the crate's convention: the central
 //! differences are divided by the spacing of their axis, and the angles are
@@ -80,6 +109,22 @@ pub struct ReliableParams {
     /// direction pointing away from the crease, through two vertices the
     /// first pass accepted, confirms them. Default true.
     pub extension_pass: bool,
+    /// Which test decides reliability.
+    pub test: ReliabilityTest,
+    /// [`ReliabilityTest::Neighbours`]: the angle within which a neighbour's
+    /// unit gradient confirms n.
+    pub neighbour_angle_deg: f64,
+}
+
+/// How a vertex's central difference earns trust.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReliabilityTest {
+    /// The notes' curvature predictions along the axis directions.
+    Curvature,
+    /// Along every axis, one of the two neighbours has a unit gradient
+    /// within [`ReliableParams::neighbour_angle_deg`] of n.
+    Neighbours,
 }
 
 impl Default for ReliableParams {
@@ -89,6 +134,8 @@ impl Default for ReliableParams {
             prediction_angle_deg: 20.0,
             orthogonal_agreement_angle_deg: 5.0,
             extension_pass: true,
+            test: ReliabilityTest::Neighbours,
+            neighbour_angle_deg: 10.0,
         }
     }
 }
@@ -109,10 +156,16 @@ pub fn central_differences(volume: &Volume) -> Gradients {
 }
 
 /// Gradients from scalars that are correct away from sharp features and
-/// missing (zero vectors) near them: the algorithm notes' outline of the
-/// paper's reference [7], which section 9 relies on ("the algorithm returns a
-/// set of correct gradients at some of the grid vertices while returning no
-/// gradient information at other vertices").
+/// missing (zero vectors) near them, which section 9 relies on ("the
+/// algorithm returns a set of correct gradients at some of the grid vertices
+/// while returning no gradient information at other vertices").
+///
+/// With [`ReliabilityTest::Neighbours`] (the default), a vertex off the grid
+/// boundary keeps its central difference when, along each axis, one of its
+/// two neighbours has a unit gradient within
+/// [`ReliableParams::neighbour_angle_deg`] of its own (module docs). With
+/// [`ReliabilityTest::Curvature`], the algorithm notes' outline of the
+/// paper's reference [7]:
 ///
 /// 1. Central differences ([`central_differences`]), normalized once; a
 ///    magnitude at most [`crate::MISSING_GRADIENT_MAGNITUDE`] is missing.
@@ -145,15 +198,21 @@ pub fn reliable_gradients(volume: &Volume, params: &ReliableParams) -> Gradients
             .for_each(|(u, &g)| *u = unit_or_missing(g));
         let tests = DirectionTests::new(grid, &unit, params);
         let mut first = vec![false; n];
-        fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
-        if params.extension_pass {
-            let mut extended = vec![false; n];
-            fill_by_slabs(grid, &mut extended, |v, c| {
-                first[v] || tests.extends(v, c, &first)
-            });
-            extended
-        } else {
+        if params.test == ReliabilityTest::Neighbours {
+            let cos = params.neighbour_angle_deg.to_radians().cos() as f32;
+            fill_by_slabs(grid, &mut first, |v, c| tests.neighbours_agree(v, c, cos));
             first
+        } else {
+            fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
+            if params.extension_pass {
+                let mut extended = vec![false; n];
+                fill_by_slabs(grid, &mut extended, |v, c| {
+                    first[v] || tests.extends(v, c, &first)
+                });
+                extended
+            } else {
+                first
+            }
         }
     };
     // Rejected vertices lose their difference in place, so no second
@@ -367,6 +426,20 @@ impl<'a> DirectionTests<'a> {
             || (0..NUM_DIRECTIONS).any(|dir| {
                 orthogonal[dir] && self.orthogonal_matches(n, v, steps[dir], self.offsets[dir])
             })
+    }
+
+    /// [`ReliabilityTest::Neighbours`] at vertex `v` (at `c`).
+    fn neighbours_agree(&self, v: usize, c: [usize; 3], cos: f32) -> bool {
+        let n = self.unit[v];
+        if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
+            return false;
+        }
+        (0..3).all(|axis| {
+            [2 * axis, 2 * axis + 1].iter().any(|&dir| {
+                let m = self.unit[step(v, self.offsets[dir], 1)];
+                is_present(m) && dot(n, m) >= cos
+            })
+        })
     }
 
     /// The extension pass at a vertex the first pass rejected, judged only on

@@ -1,0 +1,269 @@
+//! Pockets: small closed pieces of surface that the collapse of section 10
+//! folds shut against the rest of the mesh.
+//!
+//! Where two merged regions meet along two separate stretches with a few
+//! unmerged vertices between them (a selected vertex whose region wraps
+//! round a vertex that failed the merging tests, typically where computed
+//! gradients put two feature vertices close together), the quadrilaterals
+//! around the unmerged vertices collapse to a closed surface of a few
+//! triangles: a tetrahedron of no volume, say, whose edge between the two
+//! selected vertices is also an edge of the surface around it. That edge
+//! then has four triangles. The opposite pairs of
+//! [`crate::collapse::remove_opposite_pairs`] are the smallest pockets (two
+//! triangles); this removes the others: a set of at most
+//! [`MAX_POCKET_TRIANGLES`] triangles, connected across manifold edges, closed
+//! on its own, touching the rest of the mesh only at edges or vertices with
+//! more than one sheet, and enclosing almost no volume
+//! ([`MAX_POCKET_FLATNESS`]). Removing it leaves the surface around it whole
+//! and takes no area from it: the pocket's triangles lie on top of each
+//! other.
+
+use std::collections::HashMap;
+
+/// Largest pocket removed, in triangles. The collapse makes pockets from the
+/// quadrilaterals around one or two unmerged vertices, a dozen triangles at
+/// most; a larger closed piece is a part of the object.
+pub const MAX_POCKET_TRIANGLES: usize = 24;
+
+/// A pocket encloses at most this volume per area^(3/2) (a sphere has 0.094,
+/// a regular tetrahedron 0.051): it is folded flat, not a small solid.
+pub const MAX_POCKET_FLATNESS: f64 = 0.01;
+
+fn edge_key(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
+/// Removes the pockets touching non-manifold edges or vertices; returns how
+/// many triangles went.
+pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> usize {
+    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+    for (i, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            edges
+                .entry(edge_key(t[k], t[(k + 1) % 3]))
+                .or_default()
+                .push(i as u32);
+        }
+    }
+    let singular_edge = |t: &[u32; 3], k: usize| edges[&edge_key(t[k], t[(k + 1) % 3])].len() != 2;
+    let singular_v = singular_vertices(triangles, positions.len());
+    if singular_v.is_empty()
+        && !triangles
+            .iter()
+            .any(|t| (0..3).any(|k| singular_edge(t, k)))
+    {
+        return 0;
+    }
+    // Components across manifold edges: two triangles on an edge of exactly
+    // two, oriented consistently.
+    let n = triangles.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    for ts in edges.values() {
+        if let [a, b] = ts[..] {
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            if ra != rb {
+                parent[ra.max(rb) as usize] = ra.min(rb);
+            }
+        }
+    }
+    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
+    for i in 0..n as u32 {
+        let r = find(&mut parent, i);
+        members.entry(r).or_default().push(i);
+    }
+    let mut dead = vec![false; n];
+    let mut roots: Vec<u32> = members.keys().copied().collect();
+    roots.sort_unstable();
+    for r in roots {
+        let ts = &members[&r];
+        if ts.len() > MAX_POCKET_TRIANGLES || ts.len() * 2 > n {
+            continue;
+        }
+        let touches = ts.iter().any(|&t| {
+            let tri = triangles[t as usize];
+            (0..3).any(|k| singular_edge(&tri, k) || singular_v.contains(&tri[k]))
+        });
+        if !touches || !closed(ts.iter().map(|&t| triangles[t as usize])) {
+            continue;
+        }
+        let (area, volume) = area_and_volume(ts.iter().map(|&t| triangles[t as usize]), positions);
+        if volume.abs() <= MAX_POCKET_FLATNESS * area.powf(1.5) {
+            for &t in ts {
+                dead[t as usize] = true;
+            }
+        }
+    }
+    let removed = dead.iter().filter(|&&d| d).count();
+    let mut i = 0;
+    triangles.retain(|_| {
+        i += 1;
+        !dead[i - 1]
+    });
+    removed
+}
+
+/// Every directed edge of the set has its reverse in the set, once.
+fn closed(ts: impl Iterator<Item = [u32; 3]>) -> bool {
+    let mut directed: HashMap<(u32, u32), i32> = HashMap::new();
+    for t in ts {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *directed.entry(edge_key(a, b)).or_default() += if a < b { 1 } else { -1 };
+        }
+    }
+    directed.values().all(|&c| c == 0)
+}
+
+fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -> (f64, f64) {
+    let (mut area, mut volume) = (0.0, 0.0);
+    for t in ts {
+        let [a, b, c] = t.map(|v| positions[v as usize]);
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        area += 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        // Relative to the first corner of the first triangle would do as
+        // well; the set is closed, so any origin gives the same volume.
+        volume += (a[0] * n[0] + a[1] * n[1] + a[2] * n[2]) / 6.0;
+    }
+    (area, volume)
+}
+
+/// Vertices whose triangles form more than one fan (or an open fan and
+/// something else): the link of the vertex is not one cycle.
+pub fn singular_vertices(
+    triangles: &[[u32; 3]],
+    num_vertices: usize,
+) -> std::collections::HashSet<u32> {
+    // Per vertex, the number of its triangles and the size of the fan
+    // reached from one of them across edges shared with another of them.
+    let mut around: Vec<Vec<u32>> = vec![Vec::new(); num_vertices];
+    for (i, t) in triangles.iter().enumerate() {
+        for &v in t {
+            around[v as usize].push(i as u32);
+        }
+    }
+    let mut out = std::collections::HashSet::new();
+    for (v, ts) in around.iter().enumerate() {
+        if ts.len() < 2 {
+            continue;
+        }
+        let v = v as u32;
+        // The other two corners of each triangle, as an edge of the link.
+        let link: Vec<(u32, u32)> = ts
+            .iter()
+            .map(|&t| {
+                let tri = triangles[t as usize];
+                let k = tri.iter().position(|&x| x == v).unwrap_or(0);
+                (tri[(k + 1) % 3], tri[(k + 2) % 3])
+            })
+            .collect();
+        let mut seen = vec![false; link.len()];
+        let mut stack = vec![0usize];
+        seen[0] = true;
+        let mut reached = 1;
+        while let Some(i) = stack.pop() {
+            let (a, b) = link[i];
+            for (j, &(c, d)) in link.iter().enumerate() {
+                if !seen[j] && (c == a || c == b || d == a || d == b) {
+                    seen[j] = true;
+                    reached += 1;
+                    stack.push(j);
+                }
+            }
+        }
+        if reached != link.len() {
+            out.insert(v);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The regular octahedron, outward-facing: vertices +x, -x, +y, -y, +z, -z.
+    fn octahedron() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let p = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ];
+        let t = vec![
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        (p, t)
+    }
+
+    /// A closed tetrahedron on the octahedron's edge +x +y, its other two
+    /// corners at `x` and `y`.
+    fn with_tetrahedron(x: [f64; 3], y: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let (mut p, mut t) = octahedron();
+        p.push(x);
+        p.push(y);
+        let [a, b, c, d] = [0, 2, 6, 7];
+        t.extend([[a, c, b], [a, b, d], [a, d, c], [b, c, d]]);
+        (p, t)
+    }
+
+    fn edge_uses(t: &[[u32; 3]], a: u32, b: u32) -> usize {
+        t.iter()
+            .filter(|x| x.contains(&a) && x.contains(&b))
+            .count()
+    }
+
+    #[test]
+    fn a_closed_manifold_mesh_is_left_alone() {
+        let (p, mut t) = octahedron();
+        assert_eq!(remove_pockets(&mut t, &p), 0);
+        assert_eq!(t.len(), 8);
+    }
+
+    #[test]
+    fn a_flat_tetrahedron_on_an_edge_goes_and_the_edge_is_manifold_again() {
+        let (p, mut t) = with_tetrahedron([0.5, 0.5, 0.001], [0.5, 0.5, -0.001]);
+        assert_eq!(edge_uses(&t, 0, 2), 4);
+        assert_eq!(remove_pockets(&mut t, &p), 4);
+        assert_eq!(t, octahedron().1);
+        assert_eq!(edge_uses(&t, 0, 2), 2);
+    }
+
+    #[test]
+    fn a_tetrahedron_with_volume_stays() {
+        let (p, mut t) = with_tetrahedron([1.0, 1.0, 0.5], [1.0, 1.0, -0.5]);
+        assert_eq!(remove_pockets(&mut t, &p), 0);
+        assert_eq!(t.len(), 12);
+    }
+
+    #[test]
+    fn two_fans_at_a_vertex_are_a_singular_vertex() {
+        // Two triangles sharing only vertex 0.
+        let t = [[0, 1, 2], [0, 3, 4]];
+        let s = singular_vertices(&t, 5);
+        assert_eq!(s.into_iter().collect::<Vec<_>>(), vec![0]);
+        let (_, oct) = octahedron();
+        assert!(singular_vertices(&oct, 6).is_empty());
+    }
+}
