@@ -5,7 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq build-essential pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core >/dev/null
+  # invesalius-examples: Debian's real head CT (Cranium.inv3), read and
+  # extracted by rust_core/shrec-cli/tests/cranium.rs, which must not skip here.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq build-essential pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core invesalius-examples >/dev/null
+  export SHREC_REQUIRE_CT=1
 fi
 [ -f "$HOME/.cargo/env" ] && . "$HOME/.cargo/env"
 echo "== cargo fmt --check"

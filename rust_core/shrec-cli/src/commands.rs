@@ -4,15 +4,18 @@ use crate::progress::{bar, spinner, StageBar};
 use clap::Args;
 use shrec::{Inside, Method, Params};
 use shrec_eval::families::{generate, generate_ct, CtParams, Family, DEFAULT_IDEAL_RESOLUTION};
-use shrec_eval::metrics::{evaluate, EvalOptions, Report};
+use shrec_eval::metrics::{
+    evaluate, grid_boundary, EvalOptions, Report, GRID_BOUNDARY_MARGIN_CUBES,
+};
 use shrec_eval::suite::{
     format_table, run_suite, summarize, GradientSource, RunRecord, SuiteConfig,
     DEFAULT_COMPUTED_NEIGHBOURHOOD,
 };
+use shrec_io::inv3::read_inv3;
 use shrec_io::mesh::{read_mesh, write_mesh, MeshFormat};
 use shrec_io::nrrd::{
-    read_gradient_volume, read_scalar_volume, write_gradient_volume, write_scalar_volume, Encoding,
-    WriteOptions,
+    read_gradient_volume, read_scalar_volume, write_gradient_volume, write_scalar_data,
+    write_scalar_volume, Encoding, ScalarData, ScalarFile, ScalarType, WriteOptions,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -137,8 +140,8 @@ pub fn gen(a: GenArgs) -> CmdResult {
 pub enum GradientMethod {
     /// Central differences (one-sided at the grid boundary).
     Central,
-    /// Central differences kept only where curvature predictions agree: missing near sharp
-    /// features (the algorithm notes, "Reliable gradients").
+    /// Central differences kept only where a neighbour along every axis agrees within 10
+    /// degrees: missing near sharp features (section 9).
     Reliable,
 }
 
@@ -163,7 +166,7 @@ impl GradientMethod {
 
 #[derive(Debug, Args)]
 pub struct GradArgs {
-    /// Input scalar volume (NRRD).
+    /// Input scalar volume (NRRD, or an InVesalius project .inv3).
     pub volume: PathBuf,
     /// Output gradient volume (NRRD, sizes 3 X Y Z; zero vectors where missing).
     #[arg(short, long)]
@@ -235,7 +238,7 @@ fn gen_ct(a: &GenArgs, spacing: [f64; 3], t: Instant) -> CmdResult {
 
 #[derive(Debug, Args)]
 pub struct ExtractArgs {
-    /// Input scalar volume (NRRD, attached or detached header).
+    /// Input scalar volume (NRRD, attached or detached header, or an InVesalius project .inv3).
     pub volume: PathBuf,
     /// Isovalue; defaults to the value `shrec gen` recorded in the file.
     #[arg(long)]
@@ -273,11 +276,23 @@ pub struct ExtractArgs {
     pub no_manifold_rule: bool,
 }
 
-fn read_volume(path: &Path) -> Result<shrec_io::nrrd::ScalarFile, String> {
-    read_scalar_volume(path).map_err(|e| format!("reading {}: {e}", path.display()))
+/// Whether `path` names an InVesalius project (`.inv3`, any case).
+fn is_inv3(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("inv3"))
 }
 
-fn recorded_isovalue(file: &shrec_io::nrrd::ScalarFile) -> Option<f64> {
+/// Reads a scalar volume: an InVesalius project (`.inv3`) or a NRRD file.
+fn read_volume(path: &Path) -> Result<ScalarFile, String> {
+    let result = if is_inv3(path) {
+        read_inv3(path).map_err(|e| e.to_string())
+    } else {
+        read_scalar_volume(path).map_err(|e| e.to_string())
+    };
+    result.map_err(|e| format!("reading {}: {e}", path.display()))
+}
+
+fn recorded_isovalue(file: &ScalarFile) -> Option<f64> {
     file.key_values
         .iter()
         .find(|(k, _)| k == ISOVALUE_KEY)
@@ -355,10 +370,61 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         s.total_seconds,
         a.output.display()
     );
+    if let Some(kinds) = &extraction.mesh.feature_kind {
+        let count = |k| kinds.iter().filter(|&&f| f == k).count();
+        println!(
+            "features: {} edge vertices, {} corner vertices",
+            count(shrec::FeatureKind::Edge),
+            count(shrec::FeatureKind::Corner)
+        );
+    }
     if let Some(p) = &a.stats_json {
         let json = serde_json::to_string_pretty(s).map_err(|e| e.to_string())?;
         std::fs::write(p, json + "\n").map_err(|e| format!("writing {}: {e}", p.display()))?;
     }
+    Ok(())
+}
+
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// Input scalar volume (NRRD, or an InVesalius project .inv3).
+    pub volume: PathBuf,
+    /// Output NRRD volume, in the sample type of the input.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Compress the output with gzip.
+    #[arg(long)]
+    pub gzip: bool,
+}
+
+/// The samples of a volume in the type its file had (the reader holds them as
+/// `f32`; integer types up to 16 bits and float come back exactly).
+fn samples_as(t: ScalarType, v: &[f32]) -> ScalarData {
+    match t {
+        ScalarType::Int8 => ScalarData::Int8(v.iter().map(|&x| x as i8).collect()),
+        ScalarType::UInt8 => ScalarData::UInt8(v.iter().map(|&x| x as u8).collect()),
+        ScalarType::Int16 => ScalarData::Int16(v.iter().map(|&x| x as i16).collect()),
+        ScalarType::UInt16 => ScalarData::UInt16(v.iter().map(|&x| x as u16).collect()),
+        ScalarType::Int32 => ScalarData::Int32(v.iter().map(|&x| x as i32).collect()),
+        ScalarType::UInt32 => ScalarData::UInt32(v.iter().map(|&x| x as u32).collect()),
+        ScalarType::Float => ScalarData::Float(v.to_vec()),
+        ScalarType::Double => ScalarData::Double(v.iter().map(|&x| f64::from(x)).collect()),
+    }
+}
+
+pub fn convert(a: ConvertArgs) -> CmdResult {
+    let file = read_volume(&a.volume)?;
+    let data = samples_as(file.scalar_type, file.volume.values());
+    let opts = write_options(a.gzip, file.key_values.clone());
+    write_scalar_data(&a.output, file.volume.grid(), &data, &opts)
+        .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
+    println!(
+        "{:?} vertices, spacing {:?}, {} -> {}",
+        file.volume.grid().dims(),
+        file.volume.grid().spacing(),
+        file.scalar_type,
+        a.output.display()
+    );
     Ok(())
 }
 
@@ -400,10 +466,12 @@ pub fn eval(a: EvalArgs) -> CmdResult {
         ..EvalOptions::default()
     };
     let mut corners = a.corners;
+    let mut grid_margin = None;
     if let Some(p) = &a.volume {
         let file = read_volume(p)?;
         let grid = file.volume.grid();
         opts.bounds = Some(grid.bounds());
+        grid_margin = Some(grid.spacing().map(|s| s * GRID_BOUNDARY_MARGIN_CUBES));
         let s = grid.spacing();
         opts.cube_size = s[0].min(s[1]).min(s[2]);
         record.dims = Some(grid.dims());
@@ -430,6 +498,17 @@ pub fn eval(a: EvalArgs) -> CmdResult {
         );
     } else {
         print_report(&a.mesh, &report, opts.expected_corners.unwrap_or(0));
+        if let (Some(bounds), Some(margin)) = (opts.bounds, grid_margin) {
+            let g = grid_boundary(&mesh, bounds, margin);
+            println!(
+                "  grid boundary (within {GRID_BOUNDARY_MARGIN_CUBES} cubes of the box): boundary edges {} on it, {} off it, holes (loops off it) {}; non-manifold vertices {} on it, {} off it",
+                g.boundary_edges_on_box,
+                g.boundary_edges_off_box,
+                g.holes,
+                g.non_manifold_vertices_on_box,
+                g.non_manifold_vertices_off_box
+            );
+        }
     }
     Ok(())
 }
@@ -503,6 +582,10 @@ pub struct SuiteArgs {
     /// Run only the isotropic spacing 1, 1, 1.
     #[arg(long)]
     pub isotropic_only: bool,
+    /// The reliable-gradient thresholds as JSON, e.g. '{"neighbour_angle_deg": 15}'
+    /// (fields of shrec::gradient::ReliableParams; the rest keep their defaults).
+    #[arg(long)]
+    pub reliable_params: Option<String>,
     /// Extractions per run for the median time.
     #[arg(long)]
     pub repeats: Option<usize>,
@@ -544,6 +627,9 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
     }
     if a.isotropic_only {
         config.spacings.retain(|&s| s == [1.0; 3]);
+    }
+    if let Some(j) = &a.reliable_params {
+        config.reliable = serde_json::from_str(j).map_err(|e| format!("--reliable-params: {e}"))?;
     }
     if let Some(r) = a.repeats {
         config.repeats = r.max(1);

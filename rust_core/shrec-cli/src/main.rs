@@ -26,10 +26,12 @@ struct Cli {
 enum Command {
     /// Generate a benchmark volume with exact gradients and its ideal mesh.
     Gen(commands::GenArgs),
-    /// Extract an isosurface from a NRRD volume.
+    /// Extract an isosurface from a volume (NRRD or InVesalius .inv3).
     Extract(commands::ExtractArgs),
-    /// Compute gradients from a NRRD scalar volume (central differences or reliable gradients).
+    /// Compute gradients from a scalar volume (central differences or reliable gradients).
     Grad(commands::GradArgs),
+    /// Write a scalar volume (NRRD or InVesalius .inv3) as NRRD.
+    Convert(commands::ConvertArgs),
     /// Measure a mesh: validity, the sharp-edge degree test and, against an ideal mesh, angle distance.
     Eval(commands::EvalArgs),
     /// Run the benchmark suite and print its tables.
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
         Command::Gen(a) => commands::gen(a),
         Command::Extract(a) => commands::extract(a),
         Command::Grad(a) => commands::grad(a),
+        Command::Convert(a) => commands::convert(a),
         Command::Eval(a) => commands::eval(a),
         Command::Suite(a) => commands::suite(a),
     };

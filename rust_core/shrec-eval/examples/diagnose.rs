@@ -357,10 +357,9 @@ fn main() {
     // nonmanifold: every edge with other than two triangles, the triangles
     // and the quadrilaterals they came from.
     if args.iter().any(|a| a == "nonmanifold") {
-        let mut sv: Vec<u32> =
-            shrec::pockets::singular_vertices(&tr.triangles, tr.unit_positions.len())
-                .into_iter()
-                .collect();
+        let mut sv: Vec<u32> = shrec::pockets::singular_vertices(&tr.triangles)
+            .into_iter()
+            .collect();
         sv.sort_unstable();
         for v in sv {
             println!("singular vertex {}", describe(v));

@@ -23,6 +23,16 @@ fn main() {
     let neighbours = ReliableParams {
         test: ReliabilityTest::Neighbours,
         neighbour_angle_deg: angle,
+        one_sided_at_kinks: false,
+        ..Default::default()
+    };
+    let kinks = ReliableParams {
+        one_sided_at_kinks: true,
+        ..neighbours.clone()
+    };
+    let curvature = ReliableParams {
+        test: ReliabilityTest::Curvature,
+        one_sided_at_kinks: false,
         ..Default::default()
     };
     println!(
@@ -37,7 +47,7 @@ fn main() {
     ] {
         for spacing in [[1.0; 3], [1.0, 1.0, 2.5]] {
             for ct in [false, true] {
-                let mut acc = [[0usize; 3]; 3];
+                let mut acc = [[0usize; 3]; 4];
                 let mut near_total = 0;
                 for seed in 1..=seeds {
                     let g = generate(family, seed, spacing).expect("generate");
@@ -57,8 +67,9 @@ fn main() {
                     near_total += near.len();
                     let estimates = [
                         central_differences(&volume),
-                        reliable_gradients(&volume, &Default::default()),
+                        reliable_gradients(&volume, &curvature),
                         reliable_gradients(&volume, &neighbours),
+                        reliable_gradients(&volume, &kinks),
                     ];
                     for (m, est) in estimates.iter().enumerate() {
                         let c = count(est, &g.gradients, &near, ct);
@@ -67,7 +78,10 @@ fn main() {
                         }
                     }
                 }
-                for (m, name) in ["central", "curvature", "neighbours"].iter().enumerate() {
+                for (m, name) in ["central", "curvature", "neighbours", "kinks"]
+                    .iter()
+                    .enumerate()
+                {
                     let [kept, over10, over25] = acc[m];
                     let pct = |x: usize, of: usize| 100.0 * x as f64 / of.max(1) as f64;
                     println!(

@@ -16,6 +16,7 @@ fn pockets_and_pinches_are_repaired() {
     let spacing = [1.0, 1.0, 2.5];
     let reliable = ReliableParams {
         test: ReliabilityTest::Curvature,
+        one_sided_at_kinks: false,
         ..ReliableParams::default()
     };
     for seed in [1, 4, 5, 23] {

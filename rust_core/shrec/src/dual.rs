@@ -133,7 +133,11 @@ pub fn cube_edge_vertices(grid: &Grid, cube: usize, e: usize) -> (usize, usize) 
     (at(lo), at(hi))
 }
 
-/// The manifold rule of section 10 for one cube.
+/// The manifold rule of section 10 for one cube. A single-vertex cube whose
+/// ambiguous facet lies on the grid boundary is also separated: no
+/// quadrilateral crosses that facet to join its two sheets, so one vertex
+/// would carry two open fans (a pinch where a scan's extent cuts the
+/// object); two vertices give two open sheets instead.
 fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
     let config = scan.configs[cube];
     if table()[config as usize].num_vertices() != 1 {
@@ -149,12 +153,12 @@ fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
         let mut n = c;
         if side == 1 {
             if n[axis] + 1 >= cd[axis] {
-                return false;
+                return true;
             }
             n[axis] += 1;
         } else {
             if n[axis] == 0 {
-                return false;
+                return true;
             }
             n[axis] -= 1;
         }

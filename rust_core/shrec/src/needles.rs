@@ -23,7 +23,7 @@
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal, V3 as V};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// When to collapse a needle's short edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -184,6 +184,22 @@ fn try_collapse(
         .filter(|&x| x != u && x != v)
         .collect();
     if common != opposite || opposite.len() != 2 {
+        return false;
+    }
+    // Two vertices on the open boundary (where the grid cuts the surface)
+    // joined across the inside would pinch it: one vertex, two open fans.
+    let on_boundary = |ts: &[usize], me: u32| {
+        let mut seen: BTreeMap<u32, usize> = BTreeMap::new();
+        for &t in ts {
+            for x in triangles[t] {
+                if x != me {
+                    *seen.entry(x).or_default() += 1;
+                }
+            }
+        }
+        seen.values().any(|&c| c == 1)
+    };
+    if on_boundary(&tu, u) && on_boundary(&tv, v) {
         return false;
     }
     let feature = |x: u32| {

@@ -15,61 +15,167 @@
 //! 2. otherwise the merged vertices whose quadrilaterals make the pinch's
 //!    extra sheets are unmerged, back at their own positions.
 //!
-//! Every candidate is checked on the whole collapsed mesh (pinches anywhere
-//! must not increase) and kept only when the pinches fall in number; the
-//! pass runs only when there is a pinch, and in a fixed order.
+//! Every candidate is judged on the quadrilaterals around the output
+//! vertices it touches (the vertices a changed dual vertex left or joined,
+//! and the pinch's own): all triangles at those vertices come from these
+//! quadrilaterals, so their edges and fans are counted exactly. A change is
+//! kept only when it removes more pinched edges and vertices than it makes.
+//! No change can open a hole: the quadrilaterals form a closed surface but
+//! where the grid boundary cuts it, and any collapse map keeps each edge's
+//! sides paired; only the open loops along the grid boundary change. Pinches are taken in a fixed order, so the result
+//! does not depend on the number of threads; the pass costs nothing when
+//! there is no pinch.
 
 use crate::collapse::remove_opposite_pairs;
+use crate::dual::triangulate;
 use crate::lost_corners::collapse_quads;
 use crate::pockets::{remove_pockets, singular_vertices};
 use std::collections::{HashMap, HashSet};
 
-/// Rounds of repair; each round fixes at least one pinch or stops.
-const MAX_ROUNDS: usize = 16;
+/// A change of the collapse map: (dual vertex, new target) pairs.
+type Change = Vec<(u32, u32)>;
 
-/// The non-manifold edges (not exactly one triangle each way) and vertices
-/// (more than one fan) of a triangle set.
-fn pinches(triangles: &[[u32; 3]], num_vertices: usize) -> (Vec<(u32, u32)>, Vec<u32>) {
-    let mut directed: HashMap<(u32, u32), i32> = HashMap::with_capacity(triangles.len() * 3);
-    let mut count: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
+/// Passes over the pinches; a pass that repairs nothing ends the repair.
+const MAX_PASSES: usize = 8;
+
+/// Edges with other than one triangle each way (but the open edges, with one
+/// triangle, where the grid boundary cuts the surface), and vertices with
+/// more than one fan, among those touching `at` (all when `at` is `None`).
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+struct Count {
+    pinched: usize,
+}
+
+fn count(triangles: &[[u32; 3]], at: Option<&HashSet<u32>>) -> Count {
+    let mut directed: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
     for t in triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            let key = (a.min(b), a.max(b));
-            *directed.entry(key).or_default() += if a < b { 1 } else { -1 };
-            *count.entry(key).or_default() += 1;
+            let e = directed.entry((a.min(b), a.max(b))).or_default();
+            e.0 += if a < b { 1 } else { -1 };
+            e.1 += 1;
+        }
+    }
+    let touches = |x: u32| at.is_none_or(|s| s.contains(&x));
+    let mut c = Count::default();
+    for (&(a, b), &(dir, n)) in &directed {
+        if !(touches(a) || touches(b)) {
+            continue;
+        }
+        if n > 2 || (n == 2 && dir != 0) {
+            c.pinched += 1;
+        }
+    }
+    c.pinched += singular_vertices(triangles)
+        .into_iter()
+        .filter(|&v| touches(v))
+        .count();
+    c
+}
+
+/// The pinched edges and singular vertices of the whole mesh, in order.
+fn pinches(triangles: &[[u32; 3]]) -> (Vec<(u32, u32)>, Vec<u32>) {
+    let mut count: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let e = count.entry((a.min(b), a.max(b))).or_default();
+            e.0 += if a < b { 1 } else { -1 };
+            e.1 += 1;
         }
     }
     let mut edges: Vec<(u32, u32)> = count
         .iter()
-        .filter(|(k, &c)| c != 2 || directed[k] != 0)
+        .filter(|(_, &(dir, n))| n > 2 || (n == 2 && dir != 0))
         .map(|(k, _)| *k)
         .collect();
     edges.sort_unstable();
-    let mut vertices: Vec<u32> = singular_vertices(triangles, num_vertices)
-        .into_iter()
-        .collect();
+    let mut vertices: Vec<u32> = singular_vertices(triangles).into_iter().collect();
     vertices.sort_unstable();
     (edges, vertices)
 }
 
-/// The collapsed mesh of `vertex_map`, with its opposite pairs and pockets
-/// removed, as [`crate::extract`] makes it.
-fn collapsed(
+/// The quadrilaterals with a corner mapped to each output vertex.
+struct Incidence {
+    quads_at: HashMap<u32, Vec<u32>>,
+}
+
+impl Incidence {
+    fn new(quads: &[[u32; 4]], vertex_map: &[u32]) -> Self {
+        let mut quads_at: HashMap<u32, Vec<u32>> = HashMap::new();
+        for (q, corners) in quads.iter().enumerate() {
+            for &v in corners {
+                let list = quads_at.entry(vertex_map[v as usize]).or_default();
+                if list.last() != Some(&(q as u32)) {
+                    list.push(q as u32);
+                }
+            }
+        }
+        Self { quads_at }
+    }
+
+    /// The quadrilaterals around any of `reps`, sorted, once each.
+    fn around(&self, reps: &HashSet<u32>) -> Vec<u32> {
+        let mut qs: Vec<u32> = reps
+            .iter()
+            .filter_map(|r| self.quads_at.get(r))
+            .flatten()
+            .copied()
+            .collect();
+        qs.sort_unstable();
+        qs.dedup();
+        qs
+    }
+
+    /// Records that dual vertex `v` (a corner of `quads_of_v`) moved from
+    /// output vertex `from` to `to`.
+    fn moved(
+        &mut self,
+        quads: &[[u32; 4]],
+        vertex_map: &[u32],
+        quads_of_v: &[u32],
+        from: u32,
+        to: u32,
+    ) {
+        for &q in quads_of_v {
+            let still = quads[q as usize]
+                .iter()
+                .any(|&x| vertex_map[x as usize] == from);
+            if !still {
+                if let Some(list) = self.quads_at.get_mut(&from) {
+                    list.retain(|&x| x != q);
+                }
+            }
+            let list = self.quads_at.entry(to).or_default();
+            if let Err(at) = list.binary_search(&q) {
+                list.insert(at, q);
+            }
+        }
+    }
+}
+
+/// The triangles of quadrilaterals `qs` under `vertex_map`, opposite pairs
+/// removed, as the whole mesh would have them.
+fn local_triangles(
     quads: &[[u32; 4]],
+    qs: &[u32],
     vertex_map: &[u32],
     positions: &[[f64; 3]],
     reverse: bool,
 ) -> Vec<[u32; 3]> {
-    let mut t = collapse_quads(quads, vertex_map, positions, reverse);
+    let polys: Vec<[u32; 4]> = qs
+        .iter()
+        .map(|&q| quads[q as usize].map(|v| vertex_map[v as usize]))
+        .collect();
+    let mut t = triangulate(&polys, positions, reverse);
     remove_opposite_pairs(&mut t);
-    remove_pockets(&mut t, positions);
     t
 }
 
 /// Repairs the pinches of `triangles` (the collapse of `quads` through
-/// `vertex_map`) by changing `vertex_map`; returns how many dual vertices
-/// changed their target. `triangles` is replaced when anything changed.
+/// `vertex_map`, opposite pairs and pockets removed) by changing
+/// `vertex_map`; returns how many dual vertices changed their target.
+/// `triangles` is made again from the new map when anything changed.
 pub fn heal_pinches(
     quads: &[[u32; 4]],
     vertex_map: &mut [u32],
@@ -77,80 +183,202 @@ pub fn heal_pinches(
     triangles: &mut Vec<[u32; 3]>,
     reverse: bool,
 ) -> usize {
-    let n = positions.len();
-    let (mut edges, mut vertices) = pinches(triangles, n);
+    let (mut edges, mut vertices) = pinches(triangles);
+    if edges.is_empty() && vertices.is_empty() {
+        return 0;
+    }
+    // Quadrilaterals per dual vertex, for the incidence updates.
+    let mut quads_of: HashMap<u32, Vec<u32>> = HashMap::new();
+    let mut incidence = Incidence::new(quads, vertex_map);
     let mut changed = 0;
-    for _ in 0..MAX_ROUNDS {
-        let before = edges.len() + vertices.len();
-        if before == 0 {
-            break;
-        }
-        // Which dual vertices map to each output vertex.
+    for _ in 0..MAX_PASSES {
         let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
         for (v, &m) in vertex_map.iter().enumerate() {
             if m != v as u32 {
                 members.entry(m).or_default().push(v as u32);
             }
         }
-        let candidates = candidates(quads, vertex_map, &members, triangles, &edges, &vertices);
-        let mut improved = false;
-        for change in candidates {
-            let mut trial = vertex_map.to_vec();
-            for &(v, target) in &change {
-                trial[v as usize] = target;
-            }
-            let tris = collapsed(quads, &trial, positions, reverse);
-            let (e, vs) = pinches(&tris, n);
-            if e.len() + vs.len() < before {
-                vertex_map.copy_from_slice(&trial);
-                *triangles = tris;
-                (edges, vertices) = (e, vs);
-                changed += change.len();
-                improved = true;
-                break;
+        let mut repaired = 0;
+        let sites: Vec<(Vec<u32>, Vec<Change>)> = edges
+            .iter()
+            .map(|&(a, b)| {
+                (
+                    vec![a, b],
+                    edge_candidates(quads, &incidence, vertex_map, &members, a, b),
+                )
+            })
+            .chain(vertices.iter().map(|&r| {
+                (
+                    vec![r],
+                    vertex_candidates(
+                        quads, &incidence, vertex_map, &members, positions, reverse, r,
+                    ),
+                )
+            }))
+            .collect();
+        for (site, candidates) in sites {
+            for change in candidates {
+                // The output vertices whose triangles the change can touch.
+                let mut reps: HashSet<u32> = site.iter().copied().collect();
+                for &(v, to) in &change {
+                    reps.insert(vertex_map[v as usize]);
+                    reps.insert(to);
+                    reps.insert(v);
+                }
+                let qs = incidence.around(&reps);
+                let before = count(
+                    &local_triangles(quads, &qs, vertex_map, positions, reverse),
+                    Some(&reps),
+                );
+                if before.pinched == 0 {
+                    break; // an earlier repair fixed this site too
+                }
+                // Tried in place and put back unless kept.
+                let old: Vec<u32> = change
+                    .iter()
+                    .map(|&(v, _)| vertex_map[v as usize])
+                    .collect();
+                for &(v, to) in &change {
+                    vertex_map[v as usize] = to;
+                }
+                let after = count(
+                    &local_triangles(quads, &qs, vertex_map, positions, reverse),
+                    Some(&reps),
+                );
+                if after.pinched < before.pinched {
+                    for (&(v, to), &from) in change.iter().zip(&old) {
+                        let qv = quads_of.entry(v).or_insert_with(|| {
+                            qs.iter()
+                                .copied()
+                                .filter(|&q| quads[q as usize].contains(&v))
+                                .collect()
+                        });
+                        incidence.moved(quads, vertex_map, qv, from, to);
+                    }
+                    changed += change.len();
+                    repaired += 1;
+                    break;
+                }
+                for (&(v, _), &from) in change.iter().zip(&old) {
+                    vertex_map[v as usize] = from;
+                }
             }
         }
-        if !improved {
+        if repaired == 0 {
+            break;
+        }
+        let mut t = collapse_quads(quads, vertex_map, positions, reverse);
+        remove_opposite_pairs(&mut t);
+        remove_pockets(&mut t, positions);
+        *triangles = t;
+        (edges, vertices) = pinches(triangles);
+        if edges.is_empty() && vertices.is_empty() {
             break;
         }
     }
     changed
 }
 
-/// Changes of the collapse map to try, each a list of (dual vertex, new
-/// target), in a fixed order: per pinched edge, its unmerged end joining the
-/// other, then the members of the edge's ends in quadrilaterals on the edge
-/// unmerged; per pinched vertex, the members in the quadrilaterals of every
-/// fan but the largest unmerged.
-fn candidates(
+/// Changes of the collapse map to try at pinched edge (a, b), each a list of
+/// (dual vertex, new target), in a fixed order: an unmerged end joining the
+/// other, then the members of both ends in quadrilaterals on the edge
+/// unmerged.
+fn edge_candidates(
     quads: &[[u32; 4]],
+    incidence: &Incidence,
     vertex_map: &[u32],
     members: &HashMap<u32, Vec<u32>>,
-    triangles: &[[u32; 3]],
-    edges: &[(u32, u32)],
-    vertices: &[u32],
-) -> Vec<Vec<(u32, u32)>> {
+    a: u32,
+    b: u32,
+) -> Vec<Change> {
     let alone = |x: u32| vertex_map[x as usize] == x && !members.contains_key(&x);
-    let mut out: Vec<Vec<(u32, u32)>> = Vec::new();
-    // The quadrilaterals whose collapsed cycle passes through an edge or
-    // vertex, with the corners that map to it.
-    let mapped = |q: &[u32; 4]| q.map(|v| vertex_map[v as usize]);
-    for &(a, b) in edges {
-        for (x, y) in [(a, b), (b, a)] {
-            if alone(x) {
-                out.push(vec![(x, y)]);
+    let mut out: Vec<Change> = Vec::new();
+    for (x, y) in [(a, b), (b, a)] {
+        if alone(x) {
+            out.push(vec![(x, y)]);
+        }
+    }
+    // Members of either end, of a alone and of b alone, in quadrilaterals on
+    // the edge; then every member of a, of b.
+    let (mut of_a, mut of_b) = (Vec::new(), Vec::new());
+    for q in incidence.around(&HashSet::from([a])) {
+        let q = quads[q as usize];
+        let m = q.map(|v| vertex_map[v as usize]);
+        let on_edge = (0..4).any(|i| {
+            let (p, r) = (m[i], m[(i + 1) % 4]);
+            (p == a && r == b) || (p == b && r == a)
+        });
+        if on_edge {
+            for (i, &v) in q.iter().enumerate() {
+                if v != m[i] {
+                    if m[i] == a {
+                        of_a.push(v);
+                    } else if m[i] == b {
+                        of_b.push(v);
+                    }
+                }
             }
         }
+    }
+    push_unmerge(&mut out, of_a.iter().chain(&of_b).copied().collect());
+    push_unmerge(&mut out, of_a);
+    push_unmerge(&mut out, of_b);
+    for x in [a, b] {
+        push_unmerge(&mut out, members.get(&x).cloned().unwrap_or_default());
+    }
+    push_unmerge(
+        &mut out,
+        star_members(quads, incidence, vertex_map, members, &[a, b]),
+    );
+    out
+}
+
+/// The last resort at a pinch: every member of every output vertex of the
+/// quadrilaterals around it unmerged (the surface there as Manifold Dual
+/// Marching Cubes makes it).
+fn star_members(
+    quads: &[[u32; 4]],
+    incidence: &Incidence,
+    vertex_map: &[u32],
+    members: &HashMap<u32, Vec<u32>>,
+    site: &[u32],
+) -> Vec<u32> {
+    let mut reps: Vec<u32> = incidence
+        .around(&site.iter().copied().collect())
+        .iter()
+        .flat_map(|&q| quads[q as usize].map(|v| vertex_map[v as usize]))
+        .collect();
+    reps.sort_unstable();
+    reps.dedup();
+    reps.iter()
+        .filter_map(|r| members.get(r))
+        .flatten()
+        .copied()
+        .collect()
+}
+
+/// Changes to try at singular vertex `r`: per fan, smallest first, the
+/// members of `r` in that fan's quadrilaterals unmerged; then every member.
+fn vertex_candidates(
+    quads: &[[u32; 4]],
+    incidence: &Incidence,
+    vertex_map: &[u32],
+    members: &HashMap<u32, Vec<u32>>,
+    positions: &[[f64; 3]],
+    reverse: bool,
+    r: u32,
+) -> Vec<Change> {
+    let qs = incidence.around(&HashSet::from([r]));
+    let local = local_triangles(quads, &qs, vertex_map, positions, reverse);
+    let mut out = Vec::new();
+    for fan in fans_smallest_first(&local, r) {
         let mut unmerge: Vec<u32> = Vec::new();
-        for q in quads {
-            let m = mapped(q);
-            let on_edge = (0..4).any(|i| {
-                let (p, r) = (m[i], m[(i + 1) % 4]);
-                (p == a && r == b) || (p == b && r == a)
-            });
-            if on_edge {
+        for &q in &qs {
+            let q = quads[q as usize];
+            let m = q.map(|v| vertex_map[v as usize]);
+            if m.contains(&r) && m.iter().any(|x| fan.contains(x)) {
                 for (i, &v) in q.iter().enumerate() {
-                    if (m[i] == a || m[i] == b) && v != m[i] {
+                    if m[i] == r && v != r {
                         unmerge.push(v);
                     }
                 }
@@ -158,26 +386,15 @@ fn candidates(
         }
         push_unmerge(&mut out, unmerge);
     }
-    for &r in vertices {
-        for fan in smaller_fans(triangles, r) {
-            let mut unmerge: Vec<u32> = Vec::new();
-            for q in quads {
-                let m = mapped(q);
-                if m.contains(&r) && m.iter().any(|x| fan.contains(x)) {
-                    for (i, &v) in q.iter().enumerate() {
-                        if m[i] == r && v != r {
-                            unmerge.push(v);
-                        }
-                    }
-                }
-            }
-            push_unmerge(&mut out, unmerge);
-        }
-    }
+    push_unmerge(&mut out, members.get(&r).cloned().unwrap_or_default());
+    push_unmerge(
+        &mut out,
+        star_members(quads, incidence, vertex_map, members, &[r]),
+    );
     out
 }
 
-fn push_unmerge(out: &mut Vec<Vec<(u32, u32)>>, mut unmerge: Vec<u32>) {
+fn push_unmerge(out: &mut Vec<Change>, mut unmerge: Vec<u32>) {
     unmerge.sort_unstable();
     unmerge.dedup();
     if !unmerge.is_empty() {
@@ -185,9 +402,9 @@ fn push_unmerge(out: &mut Vec<Vec<(u32, u32)>>, mut unmerge: Vec<u32>) {
     }
 }
 
-/// The link vertices of every fan of `r` but the one with most triangles
-/// (the first of those on ties).
-fn smaller_fans(triangles: &[[u32; 3]], r: u32) -> Vec<HashSet<u32>> {
+/// The link vertices of each fan of `r`, fewest triangles first (ties in
+/// order of first triangle).
+fn fans_smallest_first(triangles: &[[u32; 3]], r: u32) -> Vec<HashSet<u32>> {
     let link: Vec<[u32; 2]> = triangles
         .iter()
         .filter_map(|t| {
@@ -216,12 +433,8 @@ fn smaller_fans(triangles: &[[u32; 3]], r: u32) -> Vec<HashSet<u32>> {
         }
         fans.push(fan);
     }
-    let largest = (0..fans.len())
-        .max_by_key(|&f| (fans[f].len(), std::cmp::Reverse(f)))
-        .unwrap_or(0);
+    fans.sort_by_key(|f| f.len());
     fans.iter()
-        .enumerate()
-        .filter(|&(f, _)| f != largest)
-        .map(|(_, fan)| fan.iter().flat_map(|&i| link[i]).collect())
+        .map(|fan| fan.iter().flat_map(|&i| link[i]).collect())
         .collect()
 }

@@ -46,7 +46,7 @@ pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> 
         }
     }
     let singular_edge = |t: &[u32; 3], k: usize| edges[&edge_key(t[k], t[(k + 1) % 3])].len() != 2;
-    let singular_v = singular_vertices(triangles, positions.len());
+    let singular_v = singular_vertices(triangles);
     if singular_v.is_empty()
         && !triangles
             .iter()
@@ -142,24 +142,22 @@ fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -
 
 /// Vertices whose triangles form more than one fan (or an open fan and
 /// something else): the link of the vertex is not one cycle.
-pub fn singular_vertices(
-    triangles: &[[u32; 3]],
-    num_vertices: usize,
-) -> std::collections::HashSet<u32> {
-    // Per vertex, the number of its triangles and the size of the fan
-    // reached from one of them across edges shared with another of them.
-    let mut around: Vec<Vec<u32>> = vec![Vec::new(); num_vertices];
-    for (i, t) in triangles.iter().enumerate() {
-        for &v in t {
-            around[v as usize].push(i as u32);
-        }
-    }
+pub fn singular_vertices(triangles: &[[u32; 3]]) -> std::collections::HashSet<u32> {
+    // (vertex, triangle) pairs grouped by vertex: sparse, so a few local
+    // triangles of a large mesh cost only their own size.
+    let mut pairs: Vec<(u32, u32)> = triangles
+        .iter()
+        .enumerate()
+        .flat_map(|(i, t)| t.iter().map(move |&v| (v, i as u32)))
+        .collect();
+    pairs.sort_unstable();
     let mut out = std::collections::HashSet::new();
-    for (v, ts) in around.iter().enumerate() {
+    for group in pairs.chunk_by(|x, y| x.0 == y.0) {
+        let v = group[0].0;
+        let ts: Vec<u32> = group.iter().map(|&(_, t)| t).collect();
         if ts.len() < 2 {
             continue;
         }
-        let v = v as u32;
         // The other two corners of each triangle, as an edge of the link.
         let link: Vec<(u32, u32)> = ts
             .iter()
@@ -261,9 +259,9 @@ mod tests {
     fn two_fans_at_a_vertex_are_a_singular_vertex() {
         // Two triangles sharing only vertex 0.
         let t = [[0, 1, 2], [0, 3, 4]];
-        let s = singular_vertices(&t, 5);
+        let s = singular_vertices(&t);
         assert_eq!(s.into_iter().collect::<Vec<_>>(), vec![0]);
         let (_, oct) = octahedron();
-        assert!(singular_vertices(&oct, 6).is_empty());
+        assert!(singular_vertices(&oct).is_empty());
     }
 }

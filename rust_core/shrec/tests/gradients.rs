@@ -117,6 +117,15 @@ fn busy_field() -> Volume {
 fn curvature() -> ReliableParams {
     ReliableParams {
         test: ReliabilityTest::Curvature,
+        one_sided_at_kinks: false,
+        ..ReliableParams::default()
+    }
+}
+
+/// The neighbour test on central differences alone.
+fn neighbours_central() -> ReliableParams {
+    ReliableParams {
+        one_sided_at_kinks: false,
         ..ReliableParams::default()
     }
 }
@@ -386,7 +395,7 @@ fn the_neighbour_test_loses_only_the_blended_crease_plane_of_a_wedge() {
     let (a, b) = (15.0, 14.0);
     let grid = Grid::new([30, 30, 14], [1.0; 3], [0.0; 3]).unwrap();
     let volume = sample(grid, |p| (p[0] - a).max(p[1] - b));
-    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let g = reliable_gradients(&volume, &neighbours_central());
     let mut kept_next_to_crease = 0;
     for (v, c) in vertices(&grid) {
         if grid.is_boundary_vertex(c[0], c[1], c[2]) {
@@ -425,7 +434,7 @@ fn the_neighbour_test_keeps_only_exact_gradients_on_a_cube() {
     let f = linf_cube(centre, half);
     let volume = sample(grid, &f);
     let cd = central_differences(&volume);
-    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let g = reliable_gradients(&volume, &neighbours_central());
     let (mut kept, mut near, mut blends_lost) = (0, 0, 0);
     let mut worst: f64 = 0.0;
     for (v, [i, j, k]) in vertices(&grid) {
@@ -462,4 +471,49 @@ fn the_neighbour_test_keeps_only_exact_gradients_on_a_cube() {
         worst > 0.0,
         "no blend kept at all: the test would not see one"
     );
+}
+
+/// With one-sided differences at kinks (the default), the differences next
+/// to an edge no longer reach across it: near the surface almost every
+/// vertex keeps a gradient, and the kept ones are the exact face normals
+/// but for a few where two edges meet.
+#[test]
+fn one_sided_differences_keep_exact_gradients_up_to_the_edges_of_a_cube() {
+    let grid = Grid::new([32, 32, 32], [1.0, 1.0, 2.5], [0.0; 3]).unwrap();
+    let centre = [15.3, 16.6, 38.1];
+    let half = 8.8;
+    let f = linf_cube(centre, half);
+    let volume = sample(grid, &f);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let central = reliable_gradients(&volume, &neighbours_central());
+    let (mut kept, mut kept_central, mut near, mut off) = (0, 0, 0, 0);
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        if f(p).abs() > 1.5 || grid.is_boundary_vertex(i, j, k) {
+            continue;
+        }
+        near += 1;
+        kept_central += usize::from(central.get(v).is_some());
+        let Some(got) = g.get(v) else {
+            continue;
+        };
+        kept += 1;
+        let dist: [f64; 3] = std::array::from_fn(|t| (p[t] - centre[t]).abs());
+        let axis = (0..3).max_by(|&s, &t| dist[s].total_cmp(&dist[t])).unwrap();
+        let mut want = [0.0f64; 3];
+        want[axis] = if p[axis] > centre[axis] { 1.0 } else { -1.0 };
+        let angle = angle_deg(to_f64(got), want);
+        assert!(
+            angle < 10.0,
+            "{:?} kept a gradient {angle} degrees off",
+            [i, j, k]
+        );
+        off += usize::from(angle > 1e-3);
+    }
+    assert!(kept * 100 >= near * 97, "kept {kept} of {near}");
+    assert!(
+        kept > kept_central,
+        "{kept} against {kept_central} from central differences"
+    );
+    assert!(off * 100 <= kept, "{off} of {kept} not exact");
 }

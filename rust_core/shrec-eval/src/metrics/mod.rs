@@ -26,7 +26,7 @@ pub use angle::{angle_distance, AngleDistance, ANGLE_THRESHOLDS_DEG};
 pub use degree::{degree_test, dihedral_deg, DegreeStats, SHARP_DIHEDRAL_DEG};
 pub use distance::{distances, distances_with_eps};
 pub use geom::V3;
-pub use validity::{validity, Validity};
+pub use validity::{grid_boundary, validity, GridBoundary, Validity, GRID_BOUNDARY_MARGIN_CUBES};
 
 use geom::Prepared;
 use serde::{Deserialize, Serialize};

@@ -120,14 +120,109 @@ pub(crate) fn validity_prepared(prep: &Prepared, table: &EdgeTable) -> Validity 
     v.triangles_under_1_deg = under[0];
     v.triangles_under_4_deg = under[1];
 
-    v.non_manifold_vertices = non_manifold_vertices(prep);
+    v.non_manifold_vertices = non_manifold_vertex_flags(prep)
+        .iter()
+        .filter(|&&f| f)
+        .count();
     v
 }
 
-/// Counts the vertices whose incident faces form more than one
+/// How far from the grid's bounding box, in cubes of each axis, an open or
+/// pinched part of an extracted mesh may lie and still be where the grid cuts
+/// the surface: a dual vertex lies in its cube (at most 1 cube from the face
+/// for a cube on the grid boundary) and the repairs after vertex placement
+/// (flips, collapses) move it a fraction of a cube further.
+pub const GRID_BOUNDARY_MARGIN_CUBES: f64 = 2.0;
+
+/// Where the open and pinched parts of a mesh extracted from a grid lie. A
+/// surface cut by the grid's extent is open only along the grid's bounding
+/// box; a boundary edge or a non-manifold vertex elsewhere is a defect.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GridBoundary {
+    /// Boundary edges whose two ends lie within the margin of the same face
+    /// of the box.
+    pub boundary_edges_on_box: usize,
+    /// The other boundary edges: a hole, or a stretch of the cut pulled in
+    /// by more than the margin (merging moves a cut's vertices onto features
+    /// up to a few cubes inside).
+    pub boundary_edges_off_box: usize,
+    /// Loops of boundary edges (connected through shared vertices) with no
+    /// vertex within the margin of the box: holes.
+    pub holes: usize,
+    /// Non-manifold vertices within the margin of a face of the box (where
+    /// two open fans touch on the cut).
+    pub non_manifold_vertices_on_box: usize,
+    pub non_manifold_vertices_off_box: usize,
+}
+
+/// Sorts the boundary edges and non-manifold vertices of `mesh` into those on
+/// the box `bounds` (within `margin[a]` of a face normal to axis a) and the
+/// others. See [`GRID_BOUNDARY_MARGIN_CUBES`] for the margin of a grid.
+pub fn grid_boundary(mesh: &Mesh, bounds: ([f64; 3], [f64; 3]), margin: [f64; 3]) -> GridBoundary {
+    let prep = Prepared::new(mesh);
+    let table = EdgeTable::new(&prep);
+    let (lo, hi) = bounds;
+    // Bit 2a: near the low face of axis a; bit 2a+1: near the high face.
+    let near = |v: u32| -> u8 {
+        let p = prep.pos[v as usize];
+        (0..3).fold(0u8, |m, a| {
+            m | (u8::from(p[a] <= lo[a] + margin[a]) << (2 * a))
+                | (u8::from(p[a] >= hi[a] - margin[a]) << (2 * a + 1))
+        })
+    };
+    let mut g = GridBoundary::default();
+    // Boundary loops: a union-find over the vertices of boundary edges.
+    let mut parent: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
+    fn find(p: &mut std::collections::HashMap<u32, u32>, x: u32) -> u32 {
+        let mut r = x;
+        while let Some(&q) = p.get(&r) {
+            if q == r {
+                break;
+            }
+            r = q;
+        }
+        p.insert(x, r);
+        r
+    }
+    for e in 0..table.edges.len() {
+        if table.faces(e).len() == 1 {
+            let (a, b) = table.vertices(e);
+            if near(a) & near(b) != 0 {
+                g.boundary_edges_on_box += 1;
+            } else {
+                g.boundary_edges_off_box += 1;
+            }
+            parent.entry(a).or_insert(a);
+            parent.entry(b).or_insert(b);
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            if ra != rb {
+                parent.insert(ra.max(rb), ra.min(rb));
+            }
+        }
+    }
+    let mut touches: std::collections::HashMap<u32, bool> = std::collections::HashMap::new();
+    let vertices: Vec<u32> = parent.keys().copied().collect();
+    for v in vertices {
+        let r = find(&mut parent, v);
+        *touches.entry(r).or_default() |= near(v) != 0;
+    }
+    g.holes = touches.values().filter(|&&t| !t).count();
+    for (v, &f) in non_manifold_vertex_flags(&prep).iter().enumerate() {
+        if f {
+            if near(v as u32) != 0 {
+                g.non_manifold_vertices_on_box += 1;
+            } else {
+                g.non_manifold_vertices_off_box += 1;
+            }
+        }
+    }
+    g
+}
+
+/// Flags the vertices whose incident faces form more than one
 /// edge-connected fan: two faces around v are linked when they share an edge
 /// (v, u), i.e. another vertex u. A small union-find per vertex.
-fn non_manifold_vertices(prep: &Prepared) -> usize {
+fn non_manifold_vertex_flags(prep: &Prepared) -> Vec<bool> {
     let vf = VertexFaces::new(prep);
     (0..prep.pos.len())
         .into_par_iter()
@@ -136,7 +231,7 @@ fn non_manifold_vertices(prep: &Prepared) -> usize {
             |(others, parent), v| {
                 let faces = vf.faces(v);
                 if faces.len() <= 1 {
-                    return 0usize;
+                    return false;
                 }
                 others.clear();
                 parent.clear();
@@ -167,10 +262,10 @@ fn non_manifold_vertices(prep: &Prepared) -> usize {
                         }
                     }
                 }
-                usize::from(components > 1)
+                components > 1
             },
         )
-        .sum()
+        .collect()
 }
 
 #[cfg(test)]
@@ -227,6 +322,48 @@ mod tests {
         // An open fan of two triangles around vertex 0 is one fan.
         let v = validity(&mesh(&p, &[[0, 1, 2], [0, 2, 3]]));
         assert_eq!(v.non_manifold_vertices, 0);
+    }
+
+    #[test]
+    fn grid_boundary_sorts_open_parts_by_the_box() {
+        // Two triangles on the box face z = 0 sharing vertex 0, and an open
+        // triangle in the middle of the box.
+        let p = [
+            [5.0, 5.0, 0.2],
+            [6.0, 5.0, 0.0],
+            [6.0, 6.0, 0.5],
+            [4.0, 5.0, 0.0],
+            [4.0, 4.0, 0.3],
+            [5.0, 5.0, 5.0],
+            [6.0, 5.0, 5.0],
+            [5.0, 6.0, 5.0],
+        ];
+        let m = mesh(&p, &[[0, 1, 2], [0, 3, 4], [5, 6, 7]]);
+        let bounds = ([0.0; 3], [10.0; 3]);
+        let g = grid_boundary(&m, bounds, [1.0; 3]);
+        assert_eq!(
+            g,
+            GridBoundary {
+                boundary_edges_on_box: 6,
+                boundary_edges_off_box: 3,
+                holes: 1,
+                non_manifold_vertices_on_box: 1,
+                non_manifold_vertices_off_box: 0,
+            }
+        );
+        // With a smaller margin the edge from (6, 6, 0.5) leaves the face.
+        let g = grid_boundary(&m, bounds, [0.4; 3]);
+        assert_eq!((g.boundary_edges_on_box, g.boundary_edges_off_box), (4, 5));
+        // An edge between two different faces is not on the box.
+        let p = [[0.0, 5.0, 5.0], [5.0, 0.0, 5.0], [5.0, 5.0, 5.0]];
+        let g = grid_boundary(&mesh(&p, &[[0, 1, 2]]), bounds, [0.5; 3]);
+        assert_eq!((g.boundary_edges_on_box, g.boundary_edges_off_box), (0, 3));
+        // Its loop reaches two faces of the box: an open cut, not a hole.
+        assert_eq!(g.holes, 0);
+        assert_eq!(
+            grid_boundary(&mesh(&TET_P, &TET), bounds, [1.0; 3]),
+            GridBoundary::default()
+        );
     }
 
     #[test]

@@ -114,6 +114,9 @@ pub struct ReliableParams {
     /// [`ReliabilityTest::Neighbours`]: the angle within which a neighbour's
     /// unit gradient confirms n.
     pub neighbour_angle_deg: f64,
+    /// Take the one-sided difference on the straight side of a kink instead
+    /// of the central difference across it ([`kink_free_differences`]).
+    pub one_sided_at_kinks: bool,
 }
 
 /// How a vertex's central difference earns trust.
@@ -136,6 +139,7 @@ impl Default for ReliableParams {
             extension_pass: true,
             test: ReliabilityTest::Neighbours,
             neighbour_angle_deg: 10.0,
+            one_sided_at_kinks: true,
         }
     }
 }
@@ -189,43 +193,65 @@ pub fn central_differences(volume: &Volume) -> Gradients {
 /// A prediction that needs a missing gradient does not match.
 pub fn reliable_gradients(volume: &Volume, params: &ReliableParams) -> Gradients {
     let grid = volume.grid();
-    let n = grid.num_vertices();
     let mut values = difference_values(volume);
-    let accepted = {
-        let mut unit = vec![MISSING; n];
-        unit.par_iter_mut()
-            .zip(values.par_iter())
-            .for_each(|(u, &g)| *u = unit_or_missing(g));
-        let tests = DirectionTests::new(grid, &unit, params);
-        let mut first = vec![false; n];
-        if params.test == ReliabilityTest::Neighbours {
-            let cos = params.neighbour_angle_deg.to_radians().cos() as f32;
-            fill_by_slabs(grid, &mut first, |v, c| tests.neighbours_agree(v, c, cos));
-            first
-        } else {
-            fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
-            if params.extension_pass {
-                let mut extended = vec![false; n];
-                fill_by_slabs(grid, &mut extended, |v, c| {
-                    first[v] || tests.extends(v, c, &first)
-                });
-                extended
-            } else {
-                first
-            }
-        }
-    };
-    // Rejected vertices lose their difference in place, so no second
-    // gradient-sized buffer is allocated and zero-filled.
-    values
-        .par_iter_mut()
-        .zip(accepted.par_iter())
-        .for_each(|(g, &keep)| {
-            if !keep {
-                *g = MISSING;
-            }
-        });
+    let keep = accepted(grid, &values, params);
+    if params.one_sided_at_kinks {
+        // The one-sided estimate wins where its own neighbours confirm it;
+        // the central one stays where only it is confirmed (a CT step's
+        // smooth profile, whose noise can make one side look straight).
+        let one_sided = kink_free_differences(volume);
+        let keep_one_sided = accepted(grid, &one_sided, params);
+        values
+            .par_iter_mut()
+            .zip(one_sided.par_iter())
+            .zip(keep.par_iter().zip(keep_one_sided.par_iter()))
+            .for_each(|((g, &o), (&k, &ko))| {
+                *g = if ko {
+                    o
+                } else if k {
+                    *g
+                } else {
+                    MISSING
+                };
+            });
+    } else {
+        // Rejected vertices lose their difference in place, so no second
+        // gradient-sized buffer is allocated and zero-filled.
+        values
+            .par_iter_mut()
+            .zip(keep.par_iter())
+            .for_each(|(g, &k)| {
+                if !k {
+                    *g = MISSING;
+                }
+            });
+    }
     Gradients::new(grid, values).expect("one gradient per grid vertex")
+}
+
+/// Which vertices' differences `values` pass the test of `params`.
+fn accepted(grid: &Grid, values: &[[f32; 3]], params: &ReliableParams) -> Vec<bool> {
+    let n = grid.num_vertices();
+    let mut unit = vec![MISSING; n];
+    unit.par_iter_mut()
+        .zip(values.par_iter())
+        .for_each(|(u, &g)| *u = unit_or_missing(g));
+    let tests = DirectionTests::new(grid, &unit, params);
+    let mut first = vec![false; n];
+    if params.test == ReliabilityTest::Neighbours {
+        let cos = params.neighbour_angle_deg.to_radians().cos() as f32;
+        fill_by_slabs(grid, &mut first, |v, c| tests.neighbours_agree(v, c, cos));
+        return first;
+    }
+    fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
+    if !params.extension_pass {
+        return first;
+    }
+    let mut extended = vec![false; n];
+    fill_by_slabs(grid, &mut extended, |v, c| {
+        first[v] || tests.extends(v, c, &first)
+    });
+    extended
 }
 
 /// The zero vector: how the unit-gradient buffer and the output mark a
@@ -246,6 +272,70 @@ fn difference_values(volume: &Volume) -> Vec<[f32; 3]> {
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
         std::array::from_fn(|a| axis_difference(scalars, v, c[a], dims[a], strides[a], spacing[a]))
+    });
+    values
+}
+
+/// A kink along an axis: the two one-sided differences at v differ by more
+/// than this fraction of the larger.
+pub const KINK_JUMP: f64 = 0.2;
+
+/// A side of a kink is straight when its two successive differences differ
+/// by at most this fraction of the jump at v.
+pub const KINK_STRAIGHT_SIDE: f64 = 0.1;
+
+/// Differences that do not reach across a kink of the field. Per axis, with
+/// the backward and forward differences b = f(v) - f(v-u) and d = f(v+u) -
+/// f(v) (over the spacing) and the next ones out, b2 = f(v-u) - f(v-2u) and
+/// d2 = f(v+2u) - f(v+u):
+///
+/// ```text
+///   v-2u    v-u     v      v+u    v+2u
+///       b2      b       d      d2
+/// ```
+///
+/// where b and d differ by more than [`KINK_JUMP`] (a crease between v-u and
+/// v+u, or strong curvature) and one side is straight (b2 = b, or d2 = d,
+/// within [`KINK_STRAIGHT_SIDE`] of the jump), that side's difference is
+/// taken: it lies on v's own face, the central difference would blend two
+/// faces. On a smooth field both sides bend alike (a CT step's profile
+/// across the surface, a curved face) and the central difference stays. On
+/// an anisotropic grid this matters most: the coarse axis's central
+/// difference spans two of its steps and blends faces over a wide band.
+/// At the first two and last two vertices of an axis the plain differences
+/// of [`central_differences`] are kept.
+pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
+    let grid = volume.grid();
+    let dims = grid.dims();
+    let strides = grid.vertex_strides();
+    let spacing = grid.spacing();
+    let f = volume.values();
+    let mut values = vec![MISSING; grid.num_vertices()];
+    fill_by_slabs(grid, &mut values, |v, c| {
+        std::array::from_fn(|a| {
+            let (n, s, h) = (dims[a], strides[a], spacing[a]);
+            if c[a] < 2 || c[a] + 2 >= n {
+                return axis_difference(f, v, c[a], n, s, h);
+            }
+            let at = |i: usize| f64::from(f[i]);
+            let (m2, m1, p0, p1, p2) = (at(v - 2 * s), at(v - s), at(v), at(v + s), at(v + 2 * s));
+            let (b2, b, d, d2) = (m1 - m2, p0 - m1, p1 - p0, p2 - p1);
+            let jump = (d - b).abs();
+            let one_sided = if jump > KINK_JUMP * b.abs().max(d.abs()) {
+                let (bend_b, bend_d) = ((b - b2).abs(), (d2 - d).abs());
+                let straight = KINK_STRAIGHT_SIDE * jump;
+                match (bend_b <= straight, bend_d <= straight) {
+                    (true, false) => Some(b),
+                    (false, true) => Some(d),
+                    (true, true) if bend_b < bend_d => Some(b),
+                    (true, true) => Some(d),
+                    _ => None,
+                }
+            } else {
+                None
+            };
+            (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
+        })
     });
     values
 }
