@@ -517,3 +517,32 @@ fn one_sided_differences_keep_exact_gradients_up_to_the_edges_of_a_cube() {
     );
     assert!(off * 100 <= kept, "{off} of {kept} not exact");
 }
+
+/// On an anisotropic grid the normal of a curved face turns further per
+/// step along the coarse axis; the neighbour angle grows with the step, so
+/// a sphere keeps its gradients near the surface there too.
+#[test]
+fn a_sphere_on_an_anisotropic_grid_keeps_its_gradients() {
+    let grid = Grid::new([40, 40, 20], [1.0, 1.0, 2.5], [0.0; 3]).unwrap();
+    let centre = [19.4, 19.7, 24.3];
+    let sdf = sphere(centre, 10.0);
+    let volume = sample(grid, &sdf);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let (mut near, mut kept) = (0, 0);
+    let mut worst: f64 = 0.0;
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        if grid.is_boundary_vertex(i, j, k) || sdf(p).abs() >= 1.5 {
+            continue;
+        }
+        near += 1;
+        if let Some(got) = g.get(v) {
+            kept += 1;
+            let normal = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+            worst = worst.max(angle_deg(to_f64(got), normal));
+        }
+    }
+    assert!(near > 1000, "{near}");
+    assert!(kept * 100 >= near * 98, "kept {kept} of {near}");
+    assert!(worst < 5.0, "worst angle {worst:.2} degrees");
+}

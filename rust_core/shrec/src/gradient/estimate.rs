@@ -56,7 +56,11 @@
 //! stencil stays on its face has a neighbour on the face along every axis
 //! that agrees exactly. Curved faces pass while the normal turns by less than
 //! the angle per step (radii above about 6 cubes); a blend passes only when
-//! it is within about the angle of its face. Measured on 2 seeds per family
+//! it is within about the angle of its face. Along a coarse axis of an
+//! anisotropic grid the angle grows with the step (2.5 times 10 degrees at
+//! spacing 2.5): the normal of a curved face turns with the distance, and
+//! with one angle for all axes a sphere on a 1 x 1 x 2.5 grid lost 60% of
+//! its gradients near the surface. Measured on 2 seeds per family
 //! (`gradient_quality` example) near the surface: the curvature test keeps 29
 //! to 96% of the vertices of the distance fields and 0 to 15% on CT-like
 //! volumes; the neighbour test 79 to 99% (none off by more than 10 degrees)
@@ -112,12 +116,18 @@ pub struct ReliableParams {
     /// Which test decides reliability.
     pub test: ReliabilityTest,
     /// [`ReliabilityTest::Neighbours`]: the angle within which a neighbour's
-    /// unit gradient confirms n.
+    /// unit gradient confirms n, along the axes of the finest spacing; along
+    /// an axis of s times that spacing, s times this angle (at most
+    /// [`MAX_NEIGHBOUR_ANGLE_DEG`]).
     pub neighbour_angle_deg: f64,
     /// Take the one-sided difference on the straight side of a kink instead
     /// of the central difference across it ([`kink_free_differences`]).
     pub one_sided_at_kinks: bool,
 }
+
+/// The neighbour angle, scaled by an axis's step over the finest one, stops
+/// here: a neighbour further off than this is on another face.
+pub const MAX_NEIGHBOUR_ANGLE_DEG: f64 = 45.0;
 
 /// How a vertex's central difference earns trust.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -239,7 +249,14 @@ fn accepted(grid: &Grid, values: &[[f32; 3]], params: &ReliableParams) -> Vec<bo
     let tests = DirectionTests::new(grid, &unit, params);
     let mut first = vec![false; n];
     if params.test == ReliabilityTest::Neighbours {
-        let cos = params.neighbour_angle_deg.to_radians().cos() as f32;
+        // The normal of a curved face turns in proportion to the distance:
+        // a step along a coarse axis may turn it by that many times more.
+        let sp = grid.spacing();
+        let fine = sp[0].min(sp[1]).min(sp[2]);
+        let cos: [f32; 3] = std::array::from_fn(|a| {
+            let angle = params.neighbour_angle_deg * sp[a] / fine;
+            angle.min(MAX_NEIGHBOUR_ANGLE_DEG).to_radians().cos() as f32
+        });
         fill_by_slabs(grid, &mut first, |v, c| tests.neighbours_agree(v, c, cos));
         return first;
     }
@@ -519,7 +536,7 @@ impl<'a> DirectionTests<'a> {
     }
 
     /// [`ReliabilityTest::Neighbours`] at vertex `v` (at `c`).
-    fn neighbours_agree(&self, v: usize, c: [usize; 3], cos: f32) -> bool {
+    fn neighbours_agree(&self, v: usize, c: [usize; 3], cos: [f32; 3]) -> bool {
         let n = self.unit[v];
         if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
             return false;
@@ -527,7 +544,7 @@ impl<'a> DirectionTests<'a> {
         (0..3).all(|axis| {
             [2 * axis, 2 * axis + 1].iter().any(|&dir| {
                 let m = self.unit[step(v, self.offsets[dir], 1)];
-                is_present(m) && dot(n, m) >= cos
+                is_present(m) && dot(n, m) >= cos[axis]
             })
         })
     }
