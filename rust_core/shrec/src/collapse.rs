@@ -146,6 +146,11 @@ pub fn remove_opposite_pairs(triangles: &mut Vec<[u32; 3]>) -> usize {
             dead[b] = true;
         }
     }
+    remove_marked(triangles, &dead)
+}
+
+/// Removes the triangles whose flag in `dead` is set; returns how many.
+pub fn remove_marked(triangles: &mut Vec<[u32; 3]>, dead: &[bool]) -> usize {
     let removed = dead.iter().filter(|&&d| d).count();
     let mut i = 0;
     triangles.retain(|_| {

@@ -38,61 +38,46 @@ type Change = Vec<(u32, u32)>;
 /// Passes over the pinches; a pass that repairs nothing ends the repair.
 const MAX_PASSES: usize = 8;
 
-/// Edges with other than one triangle each way (but the open edges, with one
-/// triangle, where the grid boundary cuts the surface), and vertices with
-/// more than one fan, among those touching `at` (all when `at` is `None`).
-#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
-struct Count {
-    pinched: usize,
-}
-
-fn count(triangles: &[[u32; 3]], at: Option<&HashSet<u32>>) -> Count {
-    let mut directed: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
+/// The edges with other than one triangle each way, but the open edges
+/// (one triangle) where the grid boundary cuts the surface, sorted.
+fn pinched_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    // Per edge: triangles using it forward minus backward, and in all.
+    let mut sides: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
     for t in triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            let e = directed.entry((a.min(b), a.max(b))).or_default();
+            let e = sides.entry((a.min(b), a.max(b))).or_default();
             e.0 += if a < b { 1 } else { -1 };
             e.1 += 1;
         }
     }
-    let touches = |x: u32| at.is_none_or(|s| s.contains(&x));
-    let mut c = Count::default();
-    for (&(a, b), &(dir, n)) in &directed {
-        if !(touches(a) || touches(b)) {
-            continue;
-        }
-        if n > 2 || (n == 2 && dir != 0) {
-            c.pinched += 1;
-        }
-    }
-    c.pinched += singular_vertices(triangles)
-        .into_iter()
-        .filter(|&v| touches(v))
-        .count();
-    c
-}
-
-/// The pinched edges and singular vertices of the whole mesh, in order.
-fn pinches(triangles: &[[u32; 3]]) -> (Vec<(u32, u32)>, Vec<u32>) {
-    let mut count: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let e = count.entry((a.min(b), a.max(b))).or_default();
-            e.0 += if a < b { 1 } else { -1 };
-            e.1 += 1;
-        }
-    }
-    let mut edges: Vec<(u32, u32)> = count
+    let mut edges: Vec<(u32, u32)> = sides
         .iter()
         .filter(|(_, &(dir, n))| n > 2 || (n == 2 && dir != 0))
         .map(|(k, _)| *k)
         .collect();
     edges.sort_unstable();
+    edges
+}
+
+/// The pinched edges and singular vertices of the whole mesh, in order.
+fn pinches(triangles: &[[u32; 3]]) -> (Vec<(u32, u32)>, Vec<u32>) {
     let mut vertices: Vec<u32> = singular_vertices(triangles).into_iter().collect();
     vertices.sort_unstable();
-    (edges, vertices)
+    (pinched_edges(triangles), vertices)
+}
+
+/// How many pinched edges and singular vertices touch a vertex of `at`.
+fn count(triangles: &[[u32; 3]], at: &HashSet<u32>) -> usize {
+    let edges = pinched_edges(triangles)
+        .into_iter()
+        .filter(|(a, b)| at.contains(a) || at.contains(b))
+        .count();
+    let vertices = singular_vertices(triangles)
+        .into_iter()
+        .filter(|v| at.contains(v))
+        .count();
+    edges + vertices
 }
 
 /// The quadrilaterals with a corner mapped to each output vertex.
@@ -228,9 +213,9 @@ pub fn heal_pinches(
                 let qs = incidence.around(&reps);
                 let before = count(
                     &local_triangles(quads, &qs, vertex_map, positions, reverse),
-                    Some(&reps),
+                    &reps,
                 );
-                if before.pinched == 0 {
+                if before == 0 {
                     break; // an earlier repair fixed this site too
                 }
                 // Tried in place and put back unless kept.
@@ -243,9 +228,9 @@ pub fn heal_pinches(
                 }
                 let after = count(
                     &local_triangles(quads, &qs, vertex_map, positions, reverse),
-                    Some(&reps),
+                    &reps,
                 );
-                if after.pinched < before.pinched {
+                if after < before {
                     for (&(v, to), &from) in change.iter().zip(&old) {
                         let qv = quads_of.entry(v).or_insert_with(|| {
                             qs.iter()

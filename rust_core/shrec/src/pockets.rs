@@ -100,13 +100,7 @@ pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> 
             }
         }
     }
-    let removed = dead.iter().filter(|&&d| d).count();
-    let mut i = 0;
-    triangles.retain(|_| {
-        i += 1;
-        !dead[i - 1]
-    });
-    removed
+    crate::collapse::remove_marked(triangles, &dead)
 }
 
 /// Every directed edge of the set has its reverse in the set, once.
