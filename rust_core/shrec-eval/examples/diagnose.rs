@@ -47,6 +47,58 @@ fn main() {
             "central" => shrec::gradient::central_differences(&g.volume),
             other => panic!("grad={other}: expected reliable or central"),
         });
+    // vgrad=X,Y,Z: the unit gradients at a grid vertex and its six axis
+    // neighbours: exact, central, one-sided at kinks, and what the reliable
+    // estimate kept (angles to the exact one in degrees).
+    if let Some(at) = args.iter().find_map(|a| a.strip_prefix("vgrad=")) {
+        let c: Vec<usize> = at
+            .split(',')
+            .map(|x| x.parse().expect("vgrad=X,Y,Z"))
+            .collect();
+        let central = shrec::gradient::central_differences(&g.volume);
+        let one_sided = shrec::gradient::estimate::kink_free_differences(&g.volume);
+        let reliable = shrec::gradient::reliable_gradients(&g.volume, &Default::default());
+        let unit = |v: [f32; 3]| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if l > 0.0 {
+                v.map(|x| x / l)
+            } else {
+                [0.0; 3]
+            }
+        };
+        let ang = |a: [f32; 3], b: [f32; 3]| {
+            let d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
+            f64::from(d).acos().to_degrees()
+        };
+        let offs: [[i64; 3]; 7] = [
+            [0, 0, 0],
+            [-1, 0, 0],
+            [1, 0, 0],
+            [0, -1, 0],
+            [0, 1, 0],
+            [0, 0, -1],
+            [0, 0, 1],
+        ];
+        for o in offs {
+            let q = [0, 1, 2].map(|a| (c[a] as i64 + o[a]) as usize);
+            let v = grid.vertex_index(q[0], q[1], q[2]);
+            let e = unit(g.gradients.get(v).unwrap_or([0.0; 3]));
+            let ce = unit(central.get(v).unwrap_or([0.0; 3]));
+            let os = unit(one_sided[v]);
+            let r = reliable.get(v).map(unit);
+            println!(
+                "{q:?} value {:.3} exact ({:.2},{:.2},{:.2}) central {:.1} one-sided {:.1} reliable {}",
+                g.volume.values()[v] - g.isovalue as f32,
+                e[0],
+                e[1],
+                e[2],
+                ang(ce, e),
+                ang(os, e),
+                r.map(|r| format!("{:.1}", ang(r, e))).unwrap_or("missing".into())
+            );
+        }
+        return;
+    }
     let gradients = computed.as_ref().unwrap_or(&g.gradients);
     let (ex, tr) =
         extract_traced(&g.volume, Some(gradients), &params, &mut NoProgress).expect("extract");

@@ -7,6 +7,7 @@ use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
 use crate::flip::{flip_bad_edges, FlipParams};
+use crate::folds::unfold;
 use crate::isovert::{
     compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
     locate_isovertices, recompute_after_selection, IsovertParams,
@@ -174,6 +175,9 @@ pub struct Stats {
     /// Corners placed on a neighbouring vertex because their own vertex
     /// lost every triangle ([`crate::lost_corners`]).
     pub lost_corners: usize,
+    /// Vertices of folded triangles collapsed into a neighbour
+    /// ([`crate::folds`]).
+    pub unfolded_vertices: usize,
     /// Needle edges collapsed ([`crate::needles`]).
     pub collapsed_needles: usize,
     /// Pairs of opposite triangles on the same vertices removed
@@ -541,6 +545,16 @@ fn sharp(
             &mut kinds,
             &params.crease_repair,
         );
+        if params.flip.enabled {
+            stages.stats.unfolded_vertices = unfold(
+                &mut triangles,
+                &positions,
+                &kinds,
+                params.flip.fold_angle_deg.to_radians().cos(),
+                params.crease_repair.cos_sharp(),
+                params.crease_repair.min_angle_deg.to_radians().cos(),
+            );
+        }
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
         stages.stats.removed_pockets += remove_pockets(&mut triangles, &positions);
         if n > 0 || stages.stats.snapped_corners > 0 || stages.stats.placed_corners > 0 {

@@ -14,6 +14,7 @@ pub mod error;
 pub mod extract;
 pub mod features;
 pub mod flip;
+pub mod folds;
 pub mod gradient;
 pub mod grid;
 pub mod isovert;

@@ -546,3 +546,65 @@ fn a_sphere_on_an_anisotropic_grid_keeps_its_gradients() {
     assert!(kept * 100 >= near * 98, "kept {kept} of {near}");
     assert!(worst < 5.0, "worst angle {worst:.2} degrees");
 }
+
+/// Along the coarse axis of an anisotropic grid a single neighbour within
+/// the scaled angle (25 degrees at spacing 2.5) would vouch for a blend
+/// beside a crease; there both neighbours must agree. On a cube turned to a
+/// generic angle to the axes (the max of six planes), every kept gradient is
+/// close to its face's normal: within 7.3 degrees, where one neighbour
+/// within the scaled angle kept blends 9.7 degrees off.
+#[test]
+fn blends_beside_the_edges_of_a_turned_cube_on_an_anisotropic_grid_are_not_kept() {
+    let grid = Grid::new([40, 40, 20], [1.0, 1.0, 2.5], [0.0; 3]).unwrap();
+    let unit = |v: [f64; 3]| {
+        let l = norm(v);
+        v.map(|x| x / l)
+    };
+    let a = unit([0.62, 0.64, 0.45]);
+    let b = unit([0.17, 0.51, -0.85]);
+    let b = unit(std::array::from_fn(|t| {
+        b[t] - (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * a[t]
+    }));
+    let c = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    let normals: Vec<[f64; 3]> = [a, b, c]
+        .into_iter()
+        .flat_map(|n| [n, n.map(|x| -x)])
+        .collect();
+    let o = [19.3, 20.1, 24.7];
+    let plane = move |n: [f64; 3], p: [f64; 3]| {
+        n[0] * (p[0] - o[0]) + n[1] * (p[1] - o[1]) + n[2] * (p[2] - o[2]) - 9.0
+    };
+    let face = {
+        let normals = normals.clone();
+        move |p: [f64; 3]| {
+            normals
+                .iter()
+                .copied()
+                .max_by(|&m, &n| plane(m, p).total_cmp(&plane(n, p)))
+                .unwrap()
+        }
+    };
+    let f = |p: [f64; 3]| plane(face(p), p);
+    let volume = sample(grid, f);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let (mut near, mut kept) = (0, 0);
+    let mut worst: f64 = 0.0;
+    for (v, [i, j, k]) in vertices(&grid) {
+        let p = grid.position(i, j, k);
+        if grid.is_boundary_vertex(i, j, k) || f(p).abs() >= 1.5 {
+            continue;
+        }
+        near += 1;
+        if let Some(got) = g.get(v) {
+            kept += 1;
+            worst = worst.max(angle_deg(to_f64(got), face(p)));
+        }
+    }
+    assert!(near > 1000, "{near}");
+    assert!(kept * 100 >= near * 80, "kept {kept} of {near}");
+    assert!(worst < 8.0, "worst angle {worst:.2} degrees");
+}

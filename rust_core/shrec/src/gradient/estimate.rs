@@ -57,10 +57,15 @@
 //! that agrees exactly. Curved faces pass while the normal turns by less than
 //! the angle per step (radii above about 6 cubes); a blend passes only when
 //! it is within about the angle of its face. Along a coarse axis of an
-//! anisotropic grid the angle grows with the step (2.5 times 10 degrees at
-//! spacing 2.5): the normal of a curved face turns with the distance, and
+//! anisotropic grid the normal of a curved face turns with the distance:
 //! with one angle for all axes a sphere on a 1 x 1 x 2.5 grid lost 60% of
-//! its gradients near the surface. Measured on 2 seeds per family
+//! its gradients near the surface. There both neighbours within the angle
+//! times the step (25 degrees at spacing 2.5) also confirm n, since a steady
+//! turn shows on both sides while a blend beside a crease has the other
+//! face on one side. Letting one neighbour within 25 degrees confirm n kept
+//! blends 25 degrees off beside the creases of anisotropic TwoCubes, whose
+//! corners then came out split (no degree error on 23 of 34 volumes with
+//! reliable gradients at k = 7, against 28 with both neighbours). Measured on 2 seeds per family
 //! (`gradient_quality` example) near the surface: the curvature test keeps 29
 //! to 96% of the vertices of the distance fields and 0 to 15% on CT-like
 //! volumes; the neighbour test 79 to 99% (none off by more than 10 degrees)
@@ -115,10 +120,10 @@ pub struct ReliableParams {
     pub extension_pass: bool,
     /// Which test decides reliability.
     pub test: ReliabilityTest,
-    /// [`ReliabilityTest::Neighbours`]: the angle within which a neighbour's
-    /// unit gradient confirms n, along the axes of the finest spacing; along
-    /// an axis of s times that spacing, s times this angle (at most
-    /// [`MAX_NEIGHBOUR_ANGLE_DEG`]).
+    /// [`ReliabilityTest::Neighbours`]: the angle within which one
+    /// neighbour's unit gradient confirms n; along an axis of s times the
+    /// finest spacing, both neighbours within s times this angle (at most
+    /// [`MAX_NEIGHBOUR_ANGLE_DEG`]) also do.
     pub neighbour_angle_deg: f64,
     /// Take the one-sided difference on the straight side of a kink instead
     /// of the central difference across it ([`kink_free_differences`]).
@@ -253,11 +258,14 @@ fn accepted(grid: &Grid, values: &[[f32; 3]], params: &ReliableParams) -> Vec<bo
         // a step along a coarse axis may turn it by that many times more.
         let sp = grid.spacing();
         let fine = sp[0].min(sp[1]).min(sp[2]);
-        let cos: [f32; 3] = std::array::from_fn(|a| {
+        let cos_one = params.neighbour_angle_deg.to_radians().cos() as f32;
+        let cos_both: [f32; 3] = std::array::from_fn(|a| {
             let angle = params.neighbour_angle_deg * sp[a] / fine;
             angle.min(MAX_NEIGHBOUR_ANGLE_DEG).to_radians().cos() as f32
         });
-        fill_by_slabs(grid, &mut first, |v, c| tests.neighbours_agree(v, c, cos));
+        fill_by_slabs(grid, &mut first, |v, c| {
+            tests.neighbours_agree(v, c, cos_one, cos_both)
+        });
         return first;
     }
     fill_by_slabs(grid, &mut first, |v, c| tests.first_pass(v, c));
@@ -536,16 +544,30 @@ impl<'a> DirectionTests<'a> {
     }
 
     /// [`ReliabilityTest::Neighbours`] at vertex `v` (at `c`).
-    fn neighbours_agree(&self, v: usize, c: [usize; 3], cos: [f32; 3]) -> bool {
+    ///
+    /// Along an axis, one neighbour within the angle of the finest spacing
+    /// (`cos_one`) confirms n: v is on a flat stretch of its face. Along a
+    /// coarse axis the normal of a curved face turns further per step, so
+    /// there both neighbours within that axis's scaled angle (`cos_both`)
+    /// also confirm n: a steady turn shows on both sides, while a blend next
+    /// to a crease has the other face's gradient on one side. Accepting one
+    /// neighbour within the scaled angle instead let blends 25 degrees off
+    /// through beside the creases of anisotropic volumes.
+    fn neighbours_agree(&self, v: usize, c: [usize; 3], cos_one: f32, cos_both: [f32; 3]) -> bool {
         let n = self.unit[v];
         if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
             return false;
         }
         (0..3).all(|axis| {
-            [2 * axis, 2 * axis + 1].iter().any(|&dir| {
+            let cos = [2 * axis, 2 * axis + 1].map(|dir| {
                 let m = self.unit[step(v, self.offsets[dir], 1)];
-                is_present(m) && dot(n, m) >= cos[axis]
-            })
+                if is_present(m) {
+                    dot(n, m)
+                } else {
+                    -1.0
+                }
+            });
+            cos[0].max(cos[1]) >= cos_one || cos[0].min(cos[1]) >= cos_both[axis]
         })
     }
 
