@@ -70,16 +70,12 @@ fn main() {
             let d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
             f64::from(d).acos().to_degrees()
         };
-        let offs: [[i64; 3]; 7] = [
-            [0, 0, 0],
-            [-1, 0, 0],
-            [1, 0, 0],
-            [0, -1, 0],
-            [0, 1, 0],
-            [0, 0, -1],
-            [0, 0, 1],
-        ];
-        for o in offs {
+        // The vertex itself, then -x, +x, -y, +y, -z, +z.
+        for d in 0..7usize {
+            let mut o = [0i64; 3];
+            if d > 0 {
+                o[(d - 1) / 2] = if d % 2 == 1 { -1 } else { 1 };
+            }
             let q = [0, 1, 2].map(|a| (c[a] as i64 + o[a]) as usize);
             let v = grid.vertex_index(q[0], q[1], q[2]);
             let e = unit(g.gradients.get(v).unwrap_or([0.0; 3]));
