@@ -371,32 +371,62 @@ pub fn repair_sharp_graph(
     (flips, collapses)
 }
 
+/// A triangle removed by a collapse.
+pub(crate) const GONE: [u32; 3] = [u32::MAX; 3];
+
 /// The triangles around each vertex, and the mesh as it would be after
-/// collapsing one vertex into a neighbour.
-struct Collapser<'a> {
-    triangles: Vec<[u32; 3]>,
-    around: Vec<Vec<u32>>,
+/// collapsing one vertex into a neighbour (also used by [`crate::folds`]).
+pub(crate) struct Collapser<'a> {
+    /// The triangles; removed ones are [`GONE`].
+    pub triangles: Vec<[u32; 3]>,
+    /// Per vertex, the ids of the live triangles around it.
+    pub around: Vec<Vec<u32>>,
     positions: &'a [V],
     kinds: &'a [FeatureKind],
     cos_sharp: f64,
 }
 
+/// The edges at a vertex: per neighbour, the normals of the triangles on
+/// either side when the edge has exactly one each way.
+pub(crate) type EdgesAt = Vec<(u32, Option<(V, V)>)>;
+
 /// A tentative collapse of `from` into `into`: the triangles it changes.
-struct Tentative {
-    from: u32,
-    into: u32,
-    /// (triangle, its new corners; all u32::MAX when it vanishes).
-    changed: Vec<(u32, [u32; 3])>,
+pub(crate) struct Tentative {
+    pub from: u32,
+    pub into: u32,
+    /// (triangle, its new corners; [`GONE`] when it vanishes).
+    pub changed: Vec<(u32, [u32; 3])>,
 }
 
-impl Collapser<'_> {
-    fn normal(&self, t: [u32; 3]) -> V {
-        let p = |v: u32| self.positions[v as usize];
+impl<'a> Collapser<'a> {
+    pub fn new(
+        triangles: Vec<[u32; 3]>,
+        positions: &'a [V],
+        kinds: &'a [FeatureKind],
+        cos_sharp: f64,
+    ) -> Self {
+        let mut around = vec![Vec::new(); positions.len()];
+        for (t, tri) in triangles.iter().enumerate() {
+            for &v in tri {
+                around[v as usize].push(t as u32);
+            }
+        }
+        Self {
+            triangles,
+            around,
+            positions,
+            kinds,
+            cos_sharp,
+        }
+    }
+
+    pub fn normal(&self, t: [u32; 3]) -> V {
+        let p = |v: u32| self.position(v);
         normal(p(t[0]), p(t[1]), p(t[2]))
     }
 
     /// The live triangles around `v`, with `tent` applied when given.
-    fn star(&self, v: u32, tent: Option<&Tentative>) -> Vec<[u32; 3]> {
+    pub fn star(&self, v: u32, tent: Option<&Tentative>) -> Vec<[u32; 3]> {
         let mut ids: Vec<u32> = self.around[v as usize].clone();
         if let Some(t) = tent {
             if v == t.from {
@@ -413,37 +443,83 @@ impl Collapser<'_> {
                 tent.and_then(|t| t.changed.iter().find(|c| c.0 == id))
                     .map_or(self.triangles[id as usize], |c| c.1)
             })
-            .filter(|t| t[0] != u32::MAX)
+            .filter(|t| *t != GONE)
             .collect()
     }
 
-    /// Sharp degree of `v` and whether every edge at it has exactly two
-    /// triangles, oppositely oriented.
-    fn degree(&self, v: u32, tent: Option<&Tentative>) -> (u32, bool) {
+    /// The edges at `v` (with `tent` applied): per neighbour, the normals of
+    /// the triangles on either side when the edge has exactly one each way
+    /// (None otherwise); and whether v's triangles make one closed fan.
+    pub fn edges(&self, v: u32, tent: Option<&Tentative>) -> (EdgesAt, bool) {
         let star = self.star(v, tent);
         let mut others: Vec<u32> = star.iter().flatten().copied().filter(|&x| x != v).collect();
         others.sort_unstable();
         others.dedup();
-        let mut deg = 0;
         let mut manifold = true;
-        for &o in &others {
-            let tris: Vec<&[u32; 3]> = star.iter().filter(|t| t.contains(&o)).collect();
-            let forward = |t: &[u32; 3]| (0..3).any(|k| t[k] == v && t[(k + 1) % 3] == o);
-            let ok = tris.len() == 2 && forward(tris[0]) != forward(tris[1]);
-            manifold &= ok;
-            let sharp =
-                !ok || is_sharp(self.normal(*tris[0]), self.normal(*tris[1]), self.cos_sharp);
-            deg += u32::from(sharp);
+        let edges = others
+            .iter()
+            .map(|&o| {
+                let tris: Vec<&[u32; 3]> = star.iter().filter(|t| t.contains(&o)).collect();
+                let forward = |t: &[u32; 3]| (0..3).any(|k| t[k] == v && t[(k + 1) % 3] == o);
+                let ok = tris.len() == 2 && forward(tris[0]) != forward(tris[1]);
+                manifold &= ok;
+                (
+                    o,
+                    ok.then(|| (self.normal(*tris[0]), self.normal(*tris[1]))),
+                )
+            })
+            .collect();
+        // With one triangle each way at every edge, each triangle (v, a, b)
+        // leads from a to b, and one fan is one cycle through them all: two
+        // fans meeting at v (a pinch) make two.
+        if manifold && !star.is_empty() {
+            let next = |a: u32| {
+                star.iter().find_map(|t| {
+                    let k = t.iter().position(|&x| x == v).expect("in its star");
+                    (t[(k + 1) % 3] == a).then_some(t[(k + 2) % 3])
+                })
+            };
+            let start = others[0];
+            let mut cur = start;
+            let mut steps = 0;
+            while let Some(b) = next(cur) {
+                cur = b;
+                steps += 1;
+                if cur == start || steps > others.len() {
+                    break;
+                }
+            }
+            manifold = cur == start && steps == others.len();
         }
-        (deg, manifold)
+        (edges, manifold)
     }
 
-    fn irregular(&self, v: u32, deg: u32) -> bool {
+    /// Sharp degree of `v` and whether its triangles make one closed fan
+    /// with every edge between exactly two, oppositely oriented.
+    pub fn degree(&self, v: u32, tent: Option<&Tentative>) -> (u32, bool) {
+        let (edges, manifold) = self.edges(v, tent);
+        (self.sharp_degree(&edges), manifold)
+    }
+
+    /// How many of the edges ([`Self::edges`]) are sharp, as the degree
+    /// test counts them.
+    pub fn sharp_degree(&self, edges: &EdgesAt) -> u32 {
+        edges
+            .iter()
+            .filter(|(_, pair)| pair.is_none_or(|(n, m)| is_sharp(n, m, self.cos_sharp)))
+            .count() as u32
+    }
+
+    pub fn position(&self, v: u32) -> V {
+        self.positions[v as usize]
+    }
+
+    pub fn irregular(&self, v: u32, deg: u32) -> bool {
         out_of_place(self.kinds[v as usize], deg)
     }
 
     /// The neighbours of `v`, sorted.
-    fn neighbours(&self, v: u32) -> Vec<u32> {
+    pub fn neighbours(&self, v: u32) -> Vec<u32> {
         let mut n: Vec<u32> = self
             .star(v, None)
             .iter()
@@ -454,6 +530,30 @@ impl Collapser<'_> {
         n.sort_unstable();
         n.dedup();
         n
+    }
+
+    /// Carry out `tent`.
+    pub fn apply(&mut self, tent: &Tentative) {
+        let n = tent.into;
+        for &(id, new) in &tent.changed {
+            let old = self.triangles[id as usize];
+            self.triangles[id as usize] = new;
+            if new == GONE {
+                for v in old {
+                    self.around[v as usize].retain(|&x| x != id);
+                }
+            } else {
+                self.around[n as usize].push(id);
+            }
+        }
+        self.around[tent.from as usize].clear();
+        self.around[n as usize].sort_unstable();
+        self.around[n as usize].dedup();
+    }
+
+    /// The live triangles.
+    pub fn into_triangles(self) -> Vec<[u32; 3]> {
+        self.triangles.into_iter().filter(|t| *t != GONE).collect()
     }
 }
 
@@ -473,19 +573,12 @@ pub fn collapse_spurious_vertices(
     }
     let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
-    let mut around = vec![Vec::new(); positions.len()];
-    for (t, tri) in triangles.iter().enumerate() {
-        for &v in tri {
-            around[v as usize].push(t as u32);
-        }
-    }
-    let mut m = Collapser {
-        triangles: std::mem::take(triangles),
-        around,
+    let mut m = Collapser::new(
+        std::mem::take(triangles),
         positions,
         kinds,
-        cos_sharp: params.cos_sharp(),
-    };
+        params.cos_sharp(),
+    );
     let p = |v: u32| positions[v as usize];
     // A quick superset of the vertices with a sharp edge (two triangles
     // around it far apart, or an edge without one triangle each way), so
@@ -549,7 +642,7 @@ pub fn collapse_spurious_vertices(
             for &id in &star {
                 let t = m.triangles[id as usize];
                 if t.contains(&n) {
-                    changed.push((id, [u32::MAX; 3]));
+                    changed.push((id, GONE));
                     vanish += 1;
                     continue;
                 }
@@ -564,15 +657,10 @@ pub fn collapse_spurious_vertices(
                 continue;
             }
             let old: Vec<[u32; 3]> = star.iter().map(|&id| m.triangles[id as usize]).collect();
-            let new: Vec<[u32; 3]> = changed
-                .iter()
-                .map(|c| c.1)
-                .filter(|t| t[0] != u32::MAX)
-                .collect();
+            let new: Vec<[u32; 3]> = changed.iter().map(|c| c.1).filter(|t| *t != GONE).collect();
             if !planes.keeps(&old, &new, cos_deviation) {
                 continue;
             }
-            // Removed triangles are marked with u32::MAX corners.
             let tent = Tentative {
                 from: s,
                 into: n,
@@ -590,32 +678,14 @@ pub fn collapse_spurious_vertices(
             }
         }
         if let Some((_, tent)) = best {
-            let n = tent.into;
-            for &(id, new) in &tent.changed {
-                let old = m.triangles[id as usize];
-                m.triangles[id as usize] = new;
-                if new[0] == u32::MAX {
-                    for v in old {
-                        m.around[v as usize].retain(|&x| x != id);
-                    }
-                } else {
-                    m.around[n as usize].push(id);
-                }
-            }
-            m.around[s as usize].clear();
-            m.around[n as usize].sort_unstable();
-            m.around[n as usize].dedup();
+            m.apply(&tent);
             for &v in &ring {
                 changed_ring[v as usize] = true;
             }
             collapsed += 1;
         }
     }
-    *triangles = m
-        .triangles
-        .into_iter()
-        .filter(|t| t[0] != u32::MAX)
-        .collect();
+    *triangles = m.into_triangles();
     collapsed
 }
 

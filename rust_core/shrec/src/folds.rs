@@ -23,18 +23,22 @@
 //! no surviving triangle over, makes no sliver, and puts no more vertices out
 //! of place in the sharp-edge graph ([`crate::crease_repair`]). A corner
 //! vertex never moves, and an edge vertex only into another feature vertex,
-//! so the chains keep their ends. Candidates are tried in a fixed order (the
-//! folded triangles by id, then their vertices and neighbours by id), so the
-//! result does not depend on the number of threads.
+//! so the chains keep their ends. The tentative collapse is the one
+//! [`crate::crease_repair`] uses for face vertices off their face; here the
+//! folded edges come first in the judgement, any vertex but a corner may
+//! go, and a moved triangle may cancel with its opposite. Candidates are
+//! tried in a fixed order (the folded triangles by id, then their vertices
+//! and neighbours by id), so the result does not depend on the number of
+//! threads.
 
-use crate::crease_repair::{is_sharp, out_of_place};
+use crate::crease_repair::{Collapser, Tentative, GONE};
 use crate::flip::{cos_between, spoils_triangle};
 use crate::mesh::FeatureKind;
-use crate::vec3::{triangle_normal as normal, V3 as V};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
-/// A removed triangle.
-const DEAD: [u32; 3] = [u32::MAX; 3];
+/// Passes over the folded triangles; each looks at those the previous one
+/// left.
+const MAX_PASSES: usize = 4;
 
 /// Collapse vertices of folded triangles into a neighbour where that removes
 /// the fold (module docs). `cos_fold`: two triangles whose normals have a
@@ -43,54 +47,52 @@ const DEAD: [u32; 3] = [u32::MAX; 3];
 /// were collapsed.
 pub fn unfold(
     triangles: &mut Vec<[u32; 3]>,
-    positions: &[V],
+    positions: &[[f64; 3]],
     kinds: &[FeatureKind],
     cos_fold: f64,
     cos_sharp: f64,
     cos_min_angle: f64,
 ) -> usize {
-    let mut m = Mesh::new(std::mem::take(triangles), positions);
+    let mut m = Collapser::new(std::mem::take(triangles), positions, kinds, cos_sharp);
     let mut collapsed = 0;
-    // A collapse changes only the stars of its ring, so each pass looks at
-    // the folded triangles left by the previous one; a few passes suffice.
-    for _ in 0..4 {
-        let folded: Vec<u32> = (0..m.tris.len() as u32)
-            .filter(|&t| m.is_folded(t, cos_fold))
+    for _ in 0..MAX_PASSES {
+        let folded: Vec<u32> = (0..m.triangles.len() as u32)
+            .filter(|&t| is_folded(&m, t, cos_fold))
             .collect();
-        let mut any = false;
+        let before = collapsed;
         for t in folded {
-            if !m.is_folded(t, cos_fold) {
+            if !is_folded(&m, t, cos_fold) {
                 continue;
             }
-            let mut best: Option<((usize, usize), Collapse)> = None;
-            let tri = m.tris[t as usize];
-            let mut from: Vec<u32> = tri.to_vec();
+            let mut from = m.triangles[t as usize];
             from.sort_unstable();
+            let mut best: Option<((usize, usize), Tentative)> = None;
             for s in from {
                 for n in m.neighbours(s) {
                     if !may_collapse(kinds[s as usize], kinds[n as usize]) {
                         continue;
                     }
-                    let Some(c) = m.try_collapse(s, n, kinds, cos_fold, cos_sharp, cos_min_angle)
-                    else {
+                    let Some(tent) = tentative(&m, s, n, cos_min_angle) else {
                         continue;
                     };
-                    if best.as_ref().is_none_or(|(score, _)| c.score < *score) {
-                        best = Some((c.score, c));
+                    let Some(score) = judge(&m, &tent, cos_fold) else {
+                        continue;
+                    };
+                    if best.as_ref().is_none_or(|(b, _)| score < *b) {
+                        best = Some((score, tent));
                     }
                 }
             }
-            if let Some((_, c)) = best {
-                m.apply(&c);
+            if let Some((_, tent)) = best {
+                m.apply(&tent);
                 collapsed += 1;
-                any = true;
             }
         }
-        if !any {
+        if collapsed == before {
             break;
         }
     }
-    *triangles = m.tris.into_iter().filter(|t| *t != DEAD).collect();
+    *triangles = m.into_triangles();
     collapsed
 }
 
@@ -103,19 +105,23 @@ fn may_collapse(from: FeatureKind, into: FeatureKind) -> bool {
     }
 }
 
-/// The triangles and, per vertex, the ids of the live triangles around it.
-struct Mesh<'a> {
-    tris: Vec<[u32; 3]>,
-    around: Vec<Vec<u32>>,
-    positions: &'a [V],
-}
-
-/// A collapse that passed every test: the triangles it changes (`DEAD` when
-/// they go) and (folded edges, vertices out of place) after it.
-struct Collapse {
-    from: u32,
-    changed: Vec<(u32, [u32; 3])>,
-    score: (usize, usize),
+/// True when live triangle `t` has a neighbour across one of its edges (the
+/// triangle with that edge the other way round) turned against it.
+fn is_folded(m: &Collapser, t: u32, cos_fold: f64) -> bool {
+    let tri = m.triangles[t as usize];
+    if tri == GONE {
+        return false;
+    }
+    let n = m.normal(tri);
+    (0..3).any(|k| {
+        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+        m.around[b as usize].iter().any(|&u| {
+            let other = m.triangles[u as usize];
+            u != t
+                && (0..3).any(|j| other[j] == b && other[(j + 1) % 3] == a)
+                && cos_between(n, m.normal(other)).is_some_and(|c| c < cos_fold)
+        })
+    })
 }
 
 /// The corners of `t` rotated so the smallest id comes first: two triangles
@@ -126,258 +132,104 @@ fn canonical(t: [u32; 3]) -> [u32; 3] {
     [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
 }
 
-fn opposite(a: [u32; 3], b: [u32; 3]) -> bool {
-    let (a, b) = (canonical(a), canonical(b));
-    a[0] == b[0] && a[1] == b[2] && a[2] == b[1]
+/// The collapse of `s` into `n`: s's triangles with n vanish, the others
+/// take n in place of s, and a moved triangle that meets its opposite among
+/// n's triangles cancels with it. None when a moved triangle would double
+/// one of n's, or turn over or become a sliver.
+fn tentative(m: &Collapser, s: u32, n: u32, cos_min_angle: f64) -> Option<Tentative> {
+    // n's triangles after the collapse, before any cancels: (id, corners).
+    let mut at_n: Vec<(u32, [u32; 3])> = Vec::new();
+    let mut changed: Vec<(u32, [u32; 3])> = Vec::new();
+    for &t in &m.around[s as usize] {
+        let tri = m.triangles[t as usize];
+        if tri.contains(&n) {
+            changed.push((t, GONE));
+        } else {
+            let moved = tri.map(|x| if x == s { n } else { x });
+            changed.push((t, moved));
+            at_n.push((t, moved));
+        }
+    }
+    at_n.extend(
+        m.around[n as usize]
+            .iter()
+            .filter(|&&t| !m.triangles[t as usize].contains(&s))
+            .map(|&t| (t, m.triangles[t as usize])),
+    );
+    let mut gone: HashSet<u32> = HashSet::new();
+    let corners = |t: [u32; 3]| t.map(|v| m.position(v));
+    for &(t, moved) in changed.iter().filter(|c| c.1 != GONE) {
+        if gone.contains(&t) {
+            continue;
+        }
+        let key = canonical(moved);
+        let reversed = [key[0], key[2], key[1]];
+        let twin = at_n.iter().find(|&&(u, other)| {
+            u != t && !gone.contains(&u) && {
+                let c = canonical(other);
+                c == key || c == reversed
+            }
+        });
+        match twin {
+            Some(&(_, other)) if canonical(other) == key => return None,
+            Some(&(u, _)) => {
+                gone.insert(t);
+                gone.insert(u);
+            }
+            None => {
+                let old = m.triangles[t as usize];
+                if spoils_triangle(corners(old), corners(moved), cos_min_angle) {
+                    return None;
+                }
+            }
+        }
+    }
+    for c in &mut changed {
+        if gone.remove(&c.0) {
+            c.1 = GONE;
+        }
+    }
+    // What is left cancelled one of n's own triangles.
+    changed.extend(gone.into_iter().map(|u| (u, GONE)));
+    changed.sort_unstable();
+    Some(Tentative {
+        from: s,
+        into: n,
+        changed,
+    })
 }
 
-impl<'a> Mesh<'a> {
-    fn new(tris: Vec<[u32; 3]>, positions: &'a [V]) -> Self {
-        let mut around = vec![Vec::new(); positions.len()];
-        for (t, tri) in tris.iter().enumerate() {
-            for &v in tri {
-                around[v as usize].push(t as u32);
-            }
-        }
-        Self {
-            tris,
-            around,
-            positions,
-        }
-    }
-
-    fn normal(&self, t: [u32; 3]) -> V {
-        let p = |v: u32| self.positions[v as usize];
-        normal(p(t[0]), p(t[1]), p(t[2]))
-    }
-
-    fn neighbours(&self, v: u32) -> Vec<u32> {
-        let mut n: Vec<u32> = self.around[v as usize]
-            .iter()
-            .flat_map(|&t| self.tris[t as usize])
-            .filter(|&x| x != v)
-            .collect();
-        n.sort_unstable();
-        n.dedup();
-        n
-    }
-
-    /// True when live triangle `t` has a neighbour across one of its edges
-    /// (the triangle with that edge the other way round) turned against it.
-    fn is_folded(&self, t: u32, cos_fold: f64) -> bool {
-        let tri = self.tris[t as usize];
-        if tri == DEAD {
-            return false;
-        }
-        let n = self.normal(tri);
-        (0..3).any(|k| {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            self.around[b as usize].iter().any(|&u| {
-                u != t
-                    && has_edge(self.tris[u as usize], b, a)
-                    && cos_between(n, self.normal(self.tris[u as usize]))
-                        .is_some_and(|c| c < cos_fold)
-            })
-        })
-    }
-
-    /// The star of `v` with `changes` applied (new triangles listed in
-    /// `added` join the stars of their corners).
-    fn star(&self, v: u32, changes: &HashMap<u32, [u32; 3]>, added: &[[u32; 3]]) -> Vec<[u32; 3]> {
-        let mut out: Vec<[u32; 3]> = self.around[v as usize]
-            .iter()
-            .map(|&t| changes.get(&t).copied().unwrap_or(self.tris[t as usize]))
-            .filter(|t| *t != DEAD && t.contains(&v))
-            .collect();
-        out.extend(added.iter().filter(|t| t.contains(&v)));
-        out
-    }
-
-    /// Collapse `s` into `n` tentatively and judge it (module docs).
-    fn try_collapse(
-        &self,
-        s: u32,
-        n: u32,
-        kinds: &[FeatureKind],
-        cos_fold: f64,
-        cos_sharp: f64,
-        cos_min_angle: f64,
-    ) -> Option<Collapse> {
-        let p = |v: u32| self.positions[v as usize];
-        let mut changes: HashMap<u32, [u32; 3]> = HashMap::new();
-        let mut moved: Vec<(u32, [u32; 3])> = Vec::new();
-        for &t in &self.around[s as usize] {
-            let tri = self.tris[t as usize];
-            if tri.contains(&n) {
-                changes.insert(t, DEAD);
-            } else {
-                moved.push((t, tri.map(|x| if x == s { n } else { x })));
-            }
-        }
-        // A moved triangle that meets its opposite among n's others cancels
-        // with it; one that meets its own copy would double a face.
-        for &(t, new) in &moved {
-            if changes.get(&t) == Some(&DEAD) {
-                continue;
-            }
-            let twin = self.around[n as usize]
-                .iter()
-                .copied()
-                .chain(moved.iter().map(|m| m.0))
-                .filter(|&u| u != t && changes.get(&u) != Some(&DEAD))
-                .find(|&u| {
-                    let other = moved
-                        .iter()
-                        .find(|m| m.0 == u)
-                        .map_or(self.tris[u as usize], |m| m.1);
-                    canonical(other) == canonical(new) || opposite(other, new)
-                });
-            match twin {
-                Some(u) => {
-                    let other = moved
-                        .iter()
-                        .find(|m| m.0 == u)
-                        .map_or(self.tris[u as usize], |m| m.1);
-                    if !opposite(other, new) {
-                        return None;
-                    }
-                    changes.insert(t, DEAD);
-                    changes.insert(u, DEAD);
-                }
-                None => {
-                    let old = self.tris[t as usize];
-                    if spoils_triangle(old.map(p), new.map(p), cos_min_angle) {
-                        return None;
-                    }
-                    changes.entry(t).or_insert(new);
-                }
-            }
-        }
-        let mut ring = self.neighbours(s);
-        ring.retain(|&v| v != n);
-        ring.push(n);
-        let no_changes = HashMap::new();
-        let old_star = |v: u32| self.star(v, &no_changes, &[]);
-        let new_star = |v: u32| self.star(v, &changes, &[]);
-        // n's star also holds s's moved triangles: they are listed under
-        // their ids in s's list, which n's does not have.
-        let n_star_new = {
-            let mut st = new_star(n);
-            for (&t, &tri) in &changes {
-                if tri != DEAD && !self.around[n as usize].contains(&t) {
-                    st.push(tri);
-                }
-            }
-            st
-        };
-        let star_after = |v: u32| {
-            if v == n {
-                n_star_new.clone()
-            } else {
-                new_star(v)
-            }
-        };
-        let mut ring_before = ring.clone();
-        ring_before.push(s);
-        let (folds_before, out_before) =
-            self.assess(&ring_before, old_star, kinds, cos_fold, cos_sharp)?;
-        let (folds_after, out_after) =
-            self.assess(&ring, star_after, kinds, cos_fold, cos_sharp)?;
-        if folds_after >= folds_before || out_after > out_before {
-            return None;
-        }
-        let mut changed: Vec<(u32, [u32; 3])> = changes.into_iter().collect();
-        changed.sort_unstable();
-        Some(Collapse {
-            from: s,
-            changed,
-            score: (folds_after, out_after),
-        })
-    }
-
-    /// Over the vertices `at` with stars given by `star`: the folded edges
-    /// and the vertices out of place in the sharp-edge graph, or None when a
-    /// vertex's triangles do not make one closed fan.
-    fn assess(
-        &self,
-        at: &[u32],
-        star: impl Fn(u32) -> Vec<[u32; 3]>,
-        kinds: &[FeatureKind],
-        cos_fold: f64,
-        cos_sharp: f64,
-    ) -> Option<(usize, usize)> {
+/// (folded edges, vertices out of place) around `tent` after it, when it
+/// lowers the folded edges, puts no more vertices out of place and leaves
+/// every vertex with one closed fan.
+fn judge(m: &Collapser, tent: &Tentative, cos_fold: f64) -> Option<(usize, usize)> {
+    let ring = m.neighbours(tent.from);
+    let count = |vertices: &[u32], tent: Option<&Tentative>| {
         let mut folds: HashSet<(u32, u32)> = HashSet::new();
         let mut out = 0;
-        for &v in at {
-            let st = star(v);
-            if st.is_empty() {
+        for &v in vertices {
+            let (edges, manifold) = m.edges(v, tent);
+            if edges.is_empty() {
                 continue;
             }
-            // Around v each triangle (v, a, b) links a to b; one closed fan
-            // links every neighbour once each way, in a single cycle.
-            let mut next: HashMap<u32, (u32, [u32; 3])> = HashMap::new();
-            for &t in &st {
-                let k = t.iter().position(|&x| x == v).expect("in its star");
-                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-                if next.insert(a, (b, t)).is_some() {
-                    return None;
-                }
-            }
-            let start = *next.keys().min().expect("non-empty star");
-            let mut cur = start;
-            for step in 0..next.len() {
-                let (b, _) = *next.get(&cur)?;
-                cur = b;
-                if cur == start && step + 1 != next.len() {
-                    return None;
-                }
-            }
-            if cur != start {
+            if !manifold {
                 return None;
             }
-            // The edge (v, b) lies between (v, a, b) and (v, b, c).
-            let mut degree = 0u32;
-            for &(b, t) in next.values() {
-                let (_, u) = next[&b];
-                let (nt, nu) = (self.normal(t), self.normal(u));
-                if is_sharp(nt, nu, cos_sharp) {
-                    degree += 1;
-                }
-                if cos_between(nt, nu).is_none_or(|c| c < cos_fold) {
-                    folds.insert((v.min(b), v.max(b)));
+            for &(o, pair) in &edges {
+                if pair.is_none_or(|(a, b)| cos_between(a, b).is_none_or(|c| c < cos_fold)) {
+                    folds.insert((v.min(o), v.max(o)));
                 }
             }
-            out += usize::from(out_of_place(kinds[v as usize], degree));
+            out += usize::from(m.irregular(v, m.sharp_degree(&edges)));
         }
         Some((folds.len(), out))
-    }
-
-    fn apply(&mut self, c: &Collapse) {
-        let mut touched = Vec::new();
-        for &(t, new) in &c.changed {
-            let old = self.tris[t as usize];
-            for v in old {
-                self.around[v as usize].retain(|&x| x != t);
-            }
-            self.tris[t as usize] = new;
-            if new != DEAD {
-                for v in new {
-                    self.around[v as usize].push(t);
-                    touched.push(v);
-                }
-            }
-        }
-        debug_assert!(self.around[c.from as usize].is_empty());
-        for v in touched {
-            let list = &mut self.around[v as usize];
-            list.sort_unstable();
-            list.dedup();
-        }
-    }
-}
-
-fn has_edge(t: [u32; 3], a: u32, b: u32) -> bool {
-    (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b)
+    };
+    let mut with_from = ring.clone();
+    with_from.push(tent.from);
+    // Stars that are not one fan already are left alone.
+    let (folds_before, out_before) = count(&with_from, None)?;
+    let (folds_after, out_after) = count(&ring, Some(tent))?;
+    (folds_after < folds_before && out_after <= out_before).then_some((folds_after, out_after))
 }
 
 #[cfg(test)]
