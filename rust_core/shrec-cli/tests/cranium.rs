@@ -62,16 +62,12 @@ fn cranium_reads_with_its_geometry() {
     // `shrec convert` writes the same samples as int16 NRRD.
     let dir = tempfile::tempdir().unwrap();
     let nrrd = dir.path().join("cranium.nrrd");
-    let out = Command::new(env!("CARGO_BIN_EXE_shrec"))
-        .args(["convert", CRANIUM, "-o"])
-        .arg(&nrrd)
-        .output()
-        .expect("the shrec binary runs");
-    assert!(
-        out.status.success(),
-        "shrec convert failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shrec_ok(&[
+        "convert".as_ref(),
+        CRANIUM.as_ref(),
+        "-o".as_ref(),
+        nrrd.as_os_str(),
+    ]);
     let back = read_scalar_volume(&nrrd).unwrap();
     assert_eq!(back.scalar_type, ScalarType::Int16);
     assert_eq!(back.volume, f.volume);

@@ -318,6 +318,31 @@ fn value_text(v: &Value) -> Option<String> {
     items.map(|i| i.join(" "))
 }
 
+/// The three values of the array `value` at `key`, each read by `item`;
+/// `what` and `order` name them in the errors.
+fn three<T: Copy>(
+    value: Option<&Value>,
+    key: &str,
+    what: &str,
+    order: &str,
+    item: impl Fn(&Value) -> Option<T>,
+) -> Result<[T; 3], Inv3Error> {
+    let items: Vec<T> = value
+        .ok_or_else(|| plist_err(format!("key \"{key}\" is missing")))?
+        .as_array()
+        .ok_or_else(|| plist_err(format!("\"{key}\" is not an array")))?
+        .iter()
+        .map(item)
+        .collect::<Option<_>>()
+        .ok_or_else(|| plist_err(format!("\"{key}\" must hold {what}")))?;
+    <[T; 3]>::try_from(items.as_slice()).map_err(|_| {
+        plist_err(format!(
+            "\"{key}\" has {} values, expected 3 ({order})",
+            items.len()
+        ))
+    })
+}
+
 fn parse_main_plist(bytes: &[u8]) -> Result<MatrixInfo, Inv3Error> {
     let root = Value::from_reader(io::Cursor::new(bytes))
         .map_err(|e| plist_err(format!("not a property list: {e}")))?;
@@ -343,43 +368,18 @@ fn parse_main_plist(bytes: &[u8]) -> Result<MatrixInfo, Inv3Error> {
         dtype: dtype.clone(),
     })?;
 
-    let shape = matrix
-        .get("shape")
-        .ok_or_else(|| plist_err("key \"matrix.shape\" is missing"))?
-        .as_array()
-        .ok_or_else(|| plist_err("\"matrix.shape\" is not an array"))?;
-    let shape: Vec<usize> = shape
-        .iter()
-        .map(|v| {
+    let shape = three(
+        matrix.get("shape"),
+        "matrix.shape",
+        "non-negative integers",
+        "z, y, x",
+        |v| {
             v.as_unsigned_integer()
                 .and_then(|n| usize::try_from(n).ok())
-        })
-        .collect::<Option<_>>()
-        .ok_or_else(|| plist_err("\"matrix.shape\" must hold non-negative integers"))?;
-    if shape.len() != 3 {
-        return Err(plist_err(format!(
-            "\"matrix.shape\" has {} values, expected 3 (z, y, x)",
-            shape.len()
-        )));
-    }
+        },
+    )?;
     let dims = [shape[2], shape[1], shape[0]];
-
-    let spacing = root
-        .get("spacing")
-        .ok_or_else(|| plist_err("key \"spacing\" is missing"))?
-        .as_array()
-        .ok_or_else(|| plist_err("\"spacing\" is not an array"))?;
-    let spacing: Vec<f64> = spacing
-        .iter()
-        .map(number)
-        .collect::<Option<_>>()
-        .ok_or_else(|| plist_err("\"spacing\" must hold numbers"))?;
-    if spacing.len() != 3 {
-        return Err(plist_err(format!(
-            "\"spacing\" has {} values, expected 3 (x, y, z)",
-            spacing.len()
-        )));
-    }
+    let spacing = three(root.get("spacing"), "spacing", "numbers", "x, y, z", number)?;
     for (a, &s) in spacing.iter().enumerate() {
         if !(s.is_finite() && s > 0.0) {
             return Err(Inv3Error::BadSpacing {
@@ -399,7 +399,7 @@ fn parse_main_plist(bytes: &[u8]) -> Result<MatrixInfo, Inv3Error> {
         scalar_type,
         endian,
         dims,
-        spacing: [spacing[0], spacing[1], spacing[2]],
+        spacing,
         key_values,
     })
 }

@@ -27,7 +27,6 @@
 //! there is no pinch.
 
 use crate::collapse::remove_opposite_pairs;
-use crate::dual::triangulate;
 use crate::lost_corners::collapse_quads;
 use crate::pockets::{remove_pockets, singular_vertices};
 use std::collections::{HashMap, HashSet};
@@ -148,11 +147,8 @@ fn local_triangles(
     positions: &[[f64; 3]],
     reverse: bool,
 ) -> Vec<[u32; 3]> {
-    let polys: Vec<[u32; 4]> = qs
-        .iter()
-        .map(|&q| quads[q as usize].map(|v| vertex_map[v as usize]))
-        .collect();
-    let mut t = triangulate(&polys, positions, reverse);
+    let local: Vec<[u32; 4]> = qs.iter().map(|&q| quads[q as usize]).collect();
+    let mut t = collapse_quads(&local, vertex_map, positions, reverse);
     remove_opposite_pairs(&mut t);
     t
 }
