@@ -15,7 +15,7 @@ use shrec_io::inv3::read_inv3;
 use shrec_io::mesh::{read_mesh, write_mesh, MeshFormat};
 use shrec_io::nrrd::{
     read_gradient_volume, read_scalar_volume, write_gradient_volume, write_scalar_data,
-    write_scalar_volume, Encoding, ScalarData, ScalarFile, ScalarType, WriteOptions,
+    write_scalar_volume, Encoding, ScalarData, ScalarFile, WriteOptions,
 };
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -140,8 +140,9 @@ pub fn gen(a: GenArgs) -> CmdResult {
 pub enum GradientMethod {
     /// Central differences (one-sided at the grid boundary).
     Central,
-    /// Central differences kept only where a neighbour along every axis agrees within 10
-    /// degrees: missing near sharp features (section 9).
+    /// Central (or, at a kink, one-sided) differences kept only where their neighbours confirm
+    /// them (along every axis one within 10 degrees, or along a coarse axis both within 10
+    /// degrees times its step ratio): missing near sharp features (section 9).
     Reliable,
 }
 
@@ -397,24 +398,9 @@ pub struct ConvertArgs {
     pub gzip: bool,
 }
 
-/// The samples of a volume in the type its file had (the reader holds them as
-/// `f32`; integer types up to 16 bits and float come back exactly).
-fn samples_as(t: ScalarType, v: &[f32]) -> ScalarData {
-    match t {
-        ScalarType::Int8 => ScalarData::Int8(v.iter().map(|&x| x as i8).collect()),
-        ScalarType::UInt8 => ScalarData::UInt8(v.iter().map(|&x| x as u8).collect()),
-        ScalarType::Int16 => ScalarData::Int16(v.iter().map(|&x| x as i16).collect()),
-        ScalarType::UInt16 => ScalarData::UInt16(v.iter().map(|&x| x as u16).collect()),
-        ScalarType::Int32 => ScalarData::Int32(v.iter().map(|&x| x as i32).collect()),
-        ScalarType::UInt32 => ScalarData::UInt32(v.iter().map(|&x| x as u32).collect()),
-        ScalarType::Float => ScalarData::Float(v.to_vec()),
-        ScalarType::Double => ScalarData::Double(v.iter().map(|&x| f64::from(x)).collect()),
-    }
-}
-
 pub fn convert(a: ConvertArgs) -> CmdResult {
     let file = read_volume(&a.volume)?;
-    let data = samples_as(file.scalar_type, file.volume.values());
+    let data = ScalarData::from_f32(file.scalar_type, file.volume.values());
     let opts = write_options(a.gzip, file.key_values.clone());
     write_scalar_data(&a.output, file.volume.grid(), &data, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;

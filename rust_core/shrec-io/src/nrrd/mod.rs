@@ -245,6 +245,22 @@ impl ScalarData {
             ScalarData::Double(v) => v.iter().map(|&x| x as f32).collect(),
         }
     }
+
+    /// `f32` samples back in type `t`, the inverse of [`Self::to_f32`] for
+    /// samples that came from `t` (integers up to 16 bits and `f32` convert
+    /// exactly; others are rounded towards zero and saturated).
+    pub fn from_f32(t: ScalarType, v: &[f32]) -> Self {
+        match t {
+            ScalarType::Int8 => ScalarData::Int8(v.iter().map(|&x| x as i8).collect()),
+            ScalarType::UInt8 => ScalarData::UInt8(v.iter().map(|&x| x as u8).collect()),
+            ScalarType::Int16 => ScalarData::Int16(v.iter().map(|&x| x as i16).collect()),
+            ScalarType::UInt16 => ScalarData::UInt16(v.iter().map(|&x| x as u16).collect()),
+            ScalarType::Int32 => ScalarData::Int32(v.iter().map(|&x| x as i32).collect()),
+            ScalarType::UInt32 => ScalarData::UInt32(v.iter().map(|&x| x as u32).collect()),
+            ScalarType::Float => ScalarData::Float(v.to_vec()),
+            ScalarType::Double => ScalarData::Double(v.iter().map(|&x| f64::from(x)).collect()),
+        }
+    }
 }
 
 /// A scalar volume read from a NRRD file.
@@ -458,6 +474,9 @@ mod tests {
         assert_eq!(d.len(), 2);
         assert!(!d.is_empty());
         assert_eq!(d.to_f32(), vec![-3.0, 7.0]);
+        assert_eq!(ScalarData::from_f32(ScalarType::Int16, &d.to_f32()), d);
+        let u = ScalarData::UInt16(vec![0, 65535]);
+        assert_eq!(ScalarData::from_f32(ScalarType::UInt16, &u.to_f32()), u);
         assert_eq!(Encoding::default(), Encoding::Raw);
         assert_eq!(Encoding::Gzip.to_string(), "gzip");
     }
