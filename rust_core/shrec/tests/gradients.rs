@@ -35,6 +35,19 @@ fn vertices(grid: &Grid) -> impl Iterator<Item = (usize, [usize; 3])> + '_ {
     (0..grid.num_vertices()).map(|v| (v, grid.vertex_coords(v)))
 }
 
+/// The vertices off the grid boundary where `|f| < band` (near the surface
+/// of a distance field), with their coordinates and positions.
+fn near_surface<'a>(
+    grid: &'a Grid,
+    f: impl Fn([f64; 3]) -> f64 + 'a,
+    band: f64,
+) -> impl Iterator<Item = (usize, [usize; 3], [f64; 3])> + 'a {
+    vertices(grid).filter_map(move |(v, [i, j, k])| {
+        let p = grid.position(i, j, k);
+        (!grid.is_boundary_vertex(i, j, k) && f(p).abs() < band).then_some((v, [i, j, k], p))
+    })
+}
+
 #[test]
 fn central_differences_are_exact_on_a_linear_field_everywhere() {
     // Dyadic spacing, origin and coefficients: every sample and every
@@ -169,11 +182,7 @@ fn a_smooth_sphere_keeps_every_interior_gradient_near_its_surface() {
     let g = reliable_gradients(&volume, &ReliableParams::default());
     let mut checked = 0;
     let mut worst: f64 = 0.0;
-    for (v, [i, j, k]) in vertices(&grid) {
-        let p = grid.position(i, j, k);
-        if grid.is_boundary_vertex(i, j, k) || sdf(p).abs() >= 2.0 {
-            continue;
-        }
+    for (v, [i, j, k], p) in near_surface(&grid, &sdf, 2.0) {
         let got = g.get(v).unwrap_or_else(|| {
             panic!(
                 "vertex {:?} (sdf {:.2}) lost its gradient",
@@ -437,11 +446,7 @@ fn the_neighbour_test_keeps_only_exact_gradients_on_a_cube() {
     let g = reliable_gradients(&volume, &neighbours_central());
     let (mut kept, mut near, mut blends_lost) = (0, 0, 0);
     let mut worst: f64 = 0.0;
-    for (v, [i, j, k]) in vertices(&grid) {
-        let p = grid.position(i, j, k);
-        if f(p).abs() > 1.5 || grid.is_boundary_vertex(i, j, k) {
-            continue;
-        }
+    for (v, [i, j, k], p) in near_surface(&grid, &f, 1.5) {
         near += 1;
         let dist: [f64; 3] = std::array::from_fn(|t| (p[t] - centre[t]).abs());
         let axis = (0..3).max_by(|&s, &t| dist[s].total_cmp(&dist[t])).unwrap();
@@ -487,11 +492,7 @@ fn one_sided_differences_keep_exact_gradients_up_to_the_edges_of_a_cube() {
     let g = reliable_gradients(&volume, &ReliableParams::default());
     let central = reliable_gradients(&volume, &neighbours_central());
     let (mut kept, mut kept_central, mut near, mut off) = (0, 0, 0, 0);
-    for (v, [i, j, k]) in vertices(&grid) {
-        let p = grid.position(i, j, k);
-        if f(p).abs() > 1.5 || grid.is_boundary_vertex(i, j, k) {
-            continue;
-        }
+    for (v, [i, j, k], p) in near_surface(&grid, &f, 1.5) {
         near += 1;
         kept_central += usize::from(central.get(v).is_some());
         let Some(got) = g.get(v) else {
@@ -530,11 +531,7 @@ fn a_sphere_on_an_anisotropic_grid_keeps_its_gradients() {
     let g = reliable_gradients(&volume, &ReliableParams::default());
     let (mut near, mut kept) = (0, 0);
     let mut worst: f64 = 0.0;
-    for (v, [i, j, k]) in vertices(&grid) {
-        let p = grid.position(i, j, k);
-        if grid.is_boundary_vertex(i, j, k) || sdf(p).abs() >= 1.5 {
-            continue;
-        }
+    for (v, _, p) in near_surface(&grid, &sdf, 1.5) {
         near += 1;
         if let Some(got) = g.get(v) {
             kept += 1;
@@ -593,11 +590,7 @@ fn blends_beside_the_edges_of_a_turned_cube_on_an_anisotropic_grid_are_not_kept(
     let g = reliable_gradients(&volume, &ReliableParams::default());
     let (mut near, mut kept) = (0, 0);
     let mut worst: f64 = 0.0;
-    for (v, [i, j, k]) in vertices(&grid) {
-        let p = grid.position(i, j, k);
-        if grid.is_boundary_vertex(i, j, k) || f(p).abs() >= 1.5 {
-            continue;
-        }
+    for (v, _, p) in near_surface(&grid, &f, 1.5) {
         near += 1;
         if let Some(got) = g.get(v) {
             kept += 1;
