@@ -601,3 +601,78 @@ fn blends_beside_the_edges_of_a_turned_cube_on_an_anisotropic_grid_are_not_kept(
     assert!(kept * 100 >= near * 80, "kept {kept} of {near}");
     assert!(worst < 8.0, "worst angle {worst:.2} degrees");
 }
+
+/// `0.5 x + zig(z)` on a 1 x 1 x 2.5 grid, `zig` piecewise linear through
+/// `values` at the z vertices.
+fn zigzag_along_z(values: &'static [f64]) -> (Grid, impl Fn([f64; 3]) -> f64) {
+    let h = 2.5;
+    let grid = Grid::new([7, 7, values.len()], [1.0, 1.0, h], [0.0; 3]).unwrap();
+    let f = move |p: [f64; 3]| {
+        let t = (p[2] / h).clamp(0.0, (values.len() - 1) as f64);
+        let k = (t.floor() as usize).min(values.len() - 2);
+        let s = t - k as f64;
+        0.5 * p[0] + (1.0 - s) * values[k] + s * values[k + 1]
+    };
+    (grid, f)
+}
+
+#[test]
+fn a_turning_point_between_two_creases_has_no_gradient() {
+    // Down, up, down, then steeper down along the coarse axis, as beside a
+    // corner of an anisotropic TwoCubes (z steps 2 to 5 hold its samples).
+    // At z step 3 the axis turns between two kinks with no straight side,
+    // every difference along it straddles a crease, and the central one is
+    // confirmed by the central difference below it, blended the same way.
+    let (grid, f) = zigzag_along_z(&[2.8, 1.377, -0.047, 0.471, -0.953, -3.129, -5.3, -7.5, -9.7]);
+    let volume = sample(grid, &f);
+    let without = ReliableParams {
+        one_sided_at_kinks: false,
+        ..ReliableParams::default()
+    };
+    let central = reliable_gradients(&volume, &without);
+    let g = reliable_gradients(&volume, &ReliableParams::default());
+    let mut checked = 0;
+    for (v, [i, j, k]) in vertices(&grid) {
+        if !(2..=4).contains(&i) || !(1..=5).contains(&j) {
+            continue;
+        }
+        let slope = |a: usize, b: usize| {
+            let at = |k: usize| f([0.0, 0.0, 2.5 * k as f64]);
+            [0.5, 0.0, (at(b) - at(a)) / 2.5]
+        };
+        // Beside it one side is straight, and its difference is the face's.
+        let face = match k {
+            3 => {
+                assert!(
+                    central.get(v).is_some(),
+                    "the blend at {i} {j} {k} is confirmed"
+                );
+                assert_eq!(g.get(v), None, "kept a blend at {i} {j} {k}");
+                checked += 1;
+                continue;
+            }
+            2 => slope(1, 2),
+            4 => slope(4, 5),
+            _ => continue,
+        };
+        let got = g.get(v).map(to_f64).expect("a face gradient");
+        assert!(angle_deg(got, face) < 1e-3, "at {i} {j} {k}: {got:?}");
+        checked += 1;
+    }
+    assert_eq!(checked, 3 * 5 * 3);
+}
+#[test]
+fn a_smooth_turning_point_keeps_its_difference() {
+    // An axis tangent to a curved face: the slopes change sign at z = 7.5
+    // but bend the same way on both sides, so the difference there stays,
+    // exact (a quadratic's central difference).
+    let grid = Grid::new([7, 7, 9], [1.0, 1.0, 2.5], [0.0; 3]).unwrap();
+    let f = |p: [f64; 3]| 0.5 * p[0] + (p[2] - 7.5) * (p[2] - 7.5) / 5.0;
+    let volume = sample(grid, f);
+    let one_sided = shrec::gradient::estimate::kink_free_differences(&volume);
+    for (v, [i, j, k]) in vertices(&grid) {
+        if (2..=6).contains(&i) && k == 3 {
+            assert_eq!(one_sided[v], [0.5, 0.0, 0.0], "at {i} {j} {k}");
+        }
+    }
+}

@@ -223,6 +223,10 @@ pub fn reliable_gradients(volume: &Volume, params: &ReliableParams) -> Gradients
             .for_each(|((g, &o), (&k, &ko))| {
                 *g = if ko {
                     o
+                } else if o == MISSING {
+                    // A stencil across two creases: the central difference
+                    // blends them too, whatever its neighbours say.
+                    MISSING
                 } else if k {
                     *g
                 } else {
@@ -309,6 +313,13 @@ pub const KINK_JUMP: f64 = 0.2;
 /// by at most this fraction of the jump at v.
 pub const KINK_STRAIGHT_SIDE: f64 = 0.1;
 
+/// A turning point between two kinks counts only when both slopes beside it
+/// exceed this fraction of the central gradient's magnitude
+/// ([`kink_free_differences`]). The blend beside a TwoCubes corner had 0.21;
+/// the noise of a CT-like volume at 2% of the contrast gives about 0.05 near
+/// the surface.
+pub const EXTREMUM_SLOPE: f64 = 0.1;
+
 /// Differences that do not reach across a kink of the field. Per axis, with
 /// the backward and forward differences b = f(v) - f(v-u) and d = f(v+u) -
 /// f(v) (over the spacing) and the next ones out, b2 = f(v-u) - f(v-2u) and
@@ -329,6 +340,21 @@ pub const KINK_STRAIGHT_SIDE: f64 = 0.1;
 /// difference spans two of its steps and blends faces over a wide band.
 /// At the first two and last two vertices of an axis the plain differences
 /// of [`central_differences`] are kept.
+///
+/// Where neither side is straight and v is a turning point between two
+/// opposite kinks, the vertex gets no difference at all (the zero vector):
+/// b and d have opposite signs, each steeper than [`EXTREMUM_SLOPE`] of the
+/// central gradient's magnitude, and the bend at v is opposite to the bend
+/// on one side ((b - b2) and (d - b), or (d - b) and (d2 - d), of opposite
+/// signs). The axis then runs over one crease and back over another within
+/// four steps, as the coarse axis of an anisotropic grid does near a corner
+/// (values 0.88, -0.05, 0.47, -0.95, -3.13 at spacing 2.5 beside a corner of
+/// TwoCubes), and every difference along it blends faces: at the middle
+/// vertex the central one was 22 degrees off, and its neighbours, blended
+/// alike, confirmed it. A smooth turning point (an axis tangent to a curved
+/// face) bends the same way on both sides and keeps its difference; so does
+/// the noise of a flat CT region, whose slopes are far below the gradient
+/// across the surface.
 pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
     let grid = volume.grid();
     let dims = grid.dims();
@@ -337,7 +363,11 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
     let f = volume.values();
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
-        std::array::from_fn(|a| {
+        let central: [f32; 3] =
+            std::array::from_fn(|a| axis_difference(f, v, c[a], dims[a], strides[a], spacing[a]));
+        let steep = EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt();
+        let mut blended = false;
+        let g = std::array::from_fn(|a| {
             let (n, s, h) = (dims[a], strides[a], spacing[a]);
             if c[a] < 2 || c[a] + 2 >= n {
                 return axis_difference(f, v, c[a], n, s, h);
@@ -354,13 +384,23 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
                     (false, true) => Some(d),
                     (true, true) if bend_b < bend_d => Some(b),
                     (true, true) => Some(d),
-                    _ => None,
+                    _ => {
+                        let turning = b * d < 0.0 && b.abs().min(d.abs()) / h > steep;
+                        let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
+                        blended |= turning && bends;
+                        None
+                    }
                 }
             } else {
                 None
             };
             (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
-        })
+        });
+        if blended {
+            MISSING
+        } else {
+            g
+        }
     });
     values
 }
