@@ -8,7 +8,7 @@
 use shrec::gradient::{reliable_gradients, ReliabilityTest, ReliableParams};
 use shrec::isovert::IsovertParams;
 use shrec::{extract, Method, NoProgress, Params};
-use shrec_eval::families::{generate, Family};
+use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{evaluate, EvalOptions};
 
 #[test]
@@ -47,5 +47,44 @@ fn pockets_and_pinches_are_repaired() {
             ex.stats.removed_pockets + ex.stats.healed_pinches > 0,
             "{what}: nothing to repair any more; choose volumes that need it"
         );
+    }
+}
+
+/// Beside corners of anisotropic TwoCubes, merging left triangles that join
+/// one chain to a vertex of a face beyond the corner, standing across the
+/// face between them (normals along an edge vertex's line, 36 and 90
+/// degrees from the ideal surface on seeds 22 and 34, and 2 degree errors
+/// on 34); `folds.rs` collapses them away.
+#[test]
+fn triangles_across_a_sharp_line_are_collapsed() {
+    let spacing = [1.0, 1.0, 2.5];
+    for seed in [22, 34] {
+        let g = generate(Family::TwoCubes, seed, spacing).unwrap();
+        let gradients = reliable_gradients(&g.volume, &ReliableParams::default());
+        let params = Params {
+            isovalue: g.isovalue,
+            method: Method::Shrec,
+            isovert: IsovertParams {
+                neighbourhood: 7,
+                ..IsovertParams::default()
+            },
+            ..Params::default()
+        };
+        let ex = extract(&g.volume, Some(&gradients), &params, &mut NoProgress).unwrap();
+        let opts = EvalOptions {
+            bounds: Some(g.volume.grid().bounds()),
+            cube_size: 1.0,
+            expected_corners: Some(Family::TwoCubes.expected_corners()),
+            ..EvalOptions::default()
+        };
+        let ideal = g.instance.ideal_mesh(DEFAULT_IDEAL_RESOLUTION);
+        let r = evaluate(&ex.mesh, Some(&ideal), &opts);
+        let what = format!("twocubes aniso {seed}");
+        assert!(ex.stats.unfolded_vertices > 0, "{what}: nothing collapsed");
+        assert_eq!(r.degree_errors, 0, "{what}");
+        let ad = r.angle_distance_oriented_deg.expect("an ideal mesh");
+        assert!(ad < 30.0, "{what}: angle distance {ad:.1}");
+        assert_eq!(r.non_manifold_edges + r.non_manifold_vertices, 0, "{what}");
+        assert_eq!(r.boundary_edges + r.orientation_errors, 0, "{what}");
     }
 }

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
 use crate::flip::{flip_bad_edges, FlipParams};
 use crate::folds::unfold;
+use crate::grid::Grid;
 use crate::isovert::{
     compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
     locate_isovertices, recompute_after_selection, IsovertParams,
@@ -546,10 +547,12 @@ fn sharp(
             &params.crease_repair,
         );
         if params.flip.enabled {
+            let lines = edge_lines(grid, &dv, &isov, &kinds);
             stages.stats.unfolded_vertices = unfold(
                 &mut triangles,
                 &positions,
                 &kinds,
+                &lines,
                 params.flip.fold_angle_deg.to_radians().cos(),
                 params.crease_repair.cos_sharp(),
                 params.crease_repair.min_angle_deg.to_radians().cos(),
@@ -577,6 +580,29 @@ fn sharp(
         });
     }
     Ok(mesh)
+}
+
+/// The world direction of the sharp line of each edge vertex (section 6.1),
+/// indexed like the merged positions: a vertex that stands for a selected
+/// cube is that cube's first dual vertex. Lines are kept in unit-grid
+/// terms; scaling by the spacing turns a direction into world terms.
+fn edge_lines(
+    grid: &Grid,
+    dv: &DualVertices,
+    isov: &[IsoVertex],
+    kinds: &[FeatureKind],
+) -> Vec<Option<[f64; 3]>> {
+    let sp = grid.spacing();
+    kinds
+        .iter()
+        .enumerate()
+        .map(|(v, &kind)| {
+            (kind == FeatureKind::Edge)
+                .then(|| isov[dv.vertex_cube[v] as usize].sharp_line)
+                .flatten()
+                .map(|l| std::array::from_fn(|a| l.dir[a] * sp[a]))
+        })
+        .collect()
 }
 
 /// Keep only vertices used by some triangle (cubes whose quadrilaterals all

@@ -1,6 +1,5 @@
-//! Folds left after the other repairs: a triangle turned over against its
-//! neighbour across an edge, removed by collapsing one of its vertices into a
-//! neighbour.
+//! Folds left after the other repairs, and triangles standing across a sharp
+//! line: removed by collapsing one of their vertices into a neighbour.
 //!
 //! Merging (section 8) can map the four cubes of a quadrilateral onto three
 //! vertices of a sharp chain and a face vertex next to it, in an order that
@@ -18,16 +17,32 @@
 //! triangles, which cancel; the wrapped face vertex into the chain end puts
 //! its triangles back on the face.
 //!
+//! The second kind turns up beside corners of the same volumes. Every face
+//! that meets a sharp edge contains the edge's line, so the normal of a
+//! triangle with an edge vertex is perpendicular to that vertex's line
+//! (section 6.1's sharp line, the null direction of its gradient planes) up
+//! to the error of the planes. A triangle that joins one chain to a vertex
+//! of a face beyond the corner stands across the face between them: its
+//! normal runs within [`ACROSS_LINE_DEG`] of one of its edge vertices'
+//! lines, 50 to 90 degrees off the surface, and no fold or sliver test sees
+//! it. On the seven anisotropic TwoCubes volumes (reliable gradients, k =
+//! 7) whose meshes still had triangles over 30 degrees from the ideal
+//! surface, the test marked one or two triangles on six of them, all of
+//! them among those over 30 degrees. Edge flips alone (tried first) fixed
+//! none: every flip of their edges left a triangle across a line.
+//!
 //! A collapse is taken only when it lowers the number of folded edges around
-//! it, leaves every vertex around it with one closed fan of triangles, turns
-//! no surviving triangle over, makes no sliver, and puts no more vertices out
-//! of place in the sharp-edge graph ([`crate::crease_repair`]). A corner
+//! it without adding triangles across a line, or lowers the number across a
+//! line without adding folded edges; it must also leave every vertex around
+//! it with one closed fan of triangles, turn no surviving triangle over,
+//! make no sliver, and put no more vertices out of place in the sharp-edge
+//! graph ([`crate::crease_repair`]). A corner
 //! vertex never moves, and an edge vertex only into another feature vertex,
 //! so the chains keep their ends. The tentative collapse is the one
 //! [`crate::crease_repair`] uses for face vertices off their face; here the
 //! folded edges come first in the judgement, any vertex but a corner may
 //! go, and a moved triangle may cancel with its opposite. Candidates are
-//! tried in a fixed order (the folded triangles by id, then their vertices
+//! tried in a fixed order (the defective triangles by id, then their vertices
 //! and neighbours by id), so the result does not depend on the number of
 //! threads.
 
@@ -40,28 +55,32 @@ use std::collections::HashSet;
 /// left.
 const MAX_PASSES: usize = 4;
 
-/// Collapse vertices of folded triangles into a neighbour where that removes
-/// the fold (module docs). `cos_fold`: two triangles whose normals have a
-/// smaller cosine are folded; `cos_sharp`: the sharp-edge limit of the
-/// degree test; `cos_min_angle`: the sliver limit. Returns how many vertices
-/// were collapsed.
+/// Collapse vertices of folded triangles and of triangles across a line into
+/// a neighbour where that removes the defect (module docs). `lines`: per
+/// vertex, the world direction of its sharp line (None, or a shorter slice,
+/// for none); `cos_fold`: two triangles whose normals have a smaller cosine
+/// are folded; `cos_sharp`: the sharp-edge limit of the degree test;
+/// `cos_min_angle`: the sliver limit. Returns how many vertices were
+/// collapsed.
 pub fn unfold(
     triangles: &mut Vec<[u32; 3]>,
     positions: &[[f64; 3]],
     kinds: &[FeatureKind],
+    lines: &[Option<[f64; 3]>],
     cos_fold: f64,
     cos_sharp: f64,
     cos_min_angle: f64,
 ) -> usize {
     let mut m = Collapser::new(std::mem::take(triangles), positions, kinds, cos_sharp);
+    let across = Across::new(lines);
     let mut collapsed = 0;
     for _ in 0..MAX_PASSES {
         let folded: Vec<u32> = (0..m.triangles.len() as u32)
-            .filter(|&t| is_folded(&m, t, cos_fold))
+            .filter(|&t| is_folded(&m, t, cos_fold) || across.live(&m, t))
             .collect();
         let before = collapsed;
         for t in folded {
-            if !is_folded(&m, t, cos_fold) {
+            if !(is_folded(&m, t, cos_fold) || across.live(&m, t)) {
                 continue;
             }
             let mut from = m.triangles[t as usize];
@@ -75,7 +94,7 @@ pub fn unfold(
                     let Some(tent) = tentative(&m, s, n, cos_min_angle) else {
                         continue;
                     };
-                    let Some(score) = judge(&m, &tent, cos_fold) else {
+                    let Some(score) = judge(&m, &tent, cos_fold, &across) else {
                         continue;
                     };
                     if best.as_ref().is_none_or(|(b, _)| score < *b) {
@@ -94,6 +113,18 @@ pub fn unfold(
     }
     *triangles = m.into_triangles();
     collapsed
+}
+
+/// True when normal `n` of triangle `tri` is within the angle of cosine
+/// `cos` of the line of one of its vertices (either way along it).
+fn is_across(n: [f64; 3], tri: [u32; 3], lines: &[Option<[f64; 3]>], cos: f64) -> bool {
+    tri.iter().any(|&v| {
+        lines
+            .get(v as usize)
+            .copied()
+            .flatten()
+            .is_some_and(|d| cos_between(n, d).is_some_and(|c| c.abs() > cos))
+    })
 }
 
 /// A corner stays; an edge vertex joins another feature vertex only.
@@ -202,7 +233,12 @@ fn tentative(m: &Collapser, s: u32, n: u32, cos_min_angle: f64) -> Option<Tentat
 /// (folded edges, vertices out of place) around `tent` after it, when it
 /// lowers the folded edges, puts no more vertices out of place and leaves
 /// every vertex with one closed fan.
-fn judge(m: &Collapser, tent: &Tentative, cos_fold: f64) -> Option<(usize, usize)> {
+fn judge(
+    m: &Collapser,
+    tent: &Tentative,
+    cos_fold: f64,
+    across: &Across,
+) -> Option<(usize, usize)> {
     let ring = m.neighbours(tent.from);
     let count = |vertices: &[u32], tent: Option<&Tentative>| {
         let mut folds: HashSet<(u32, u32)> = HashSet::new();
@@ -229,7 +265,56 @@ fn judge(m: &Collapser, tent: &Tentative, cos_fold: f64) -> Option<(usize, usize
     // Stars that are not one fan already are left alone.
     let (folds_before, out_before) = count(&with_from, None)?;
     let (folds_after, out_after) = count(&ring, Some(tent))?;
-    (folds_after < folds_before && out_after <= out_before).then_some((folds_after, out_after))
+    let (across_before, across_after) = (
+        across.around(m, &with_from, None),
+        across.around(m, &ring, Some(tent)),
+    );
+    let better = (folds_after < folds_before && across_after <= across_before)
+        || (folds_after <= folds_before && across_after < across_before);
+    (better && out_after <= out_before).then_some((folds_after + across_after, out_after))
+}
+
+/// A triangle whose normal is within this angle (degrees) of the line of
+/// one of its edge vertices is across that line (module docs). Faces contain
+/// the line, so their normals are 90 degrees from it; 60 leaves 30 degrees
+/// for the error of computed planes.
+pub const ACROSS_LINE_DEG: f64 = 60.0;
+
+/// Which triangles stand across the sharp line of one of their edge
+/// vertices.
+struct Across<'a> {
+    /// Per vertex, the world direction of its line (None: no line).
+    lines: &'a [Option<[f64; 3]>],
+    cos: f64,
+}
+
+impl<'a> Across<'a> {
+    fn new(lines: &'a [Option<[f64; 3]>]) -> Self {
+        Self {
+            lines,
+            cos: ACROSS_LINE_DEG.to_radians().cos(),
+        }
+    }
+
+    fn is(&self, m: &Collapser, tri: [u32; 3]) -> bool {
+        is_across(m.normal(tri), tri, self.lines, self.cos)
+    }
+
+    fn live(&self, m: &Collapser, t: u32) -> bool {
+        let tri = m.triangles[t as usize];
+        tri != GONE && self.is(m, tri)
+    }
+
+    /// How many distinct triangles around `vertices` are across a line.
+    fn around(&self, m: &Collapser, vertices: &[u32], tent: Option<&Tentative>) -> usize {
+        let seen: HashSet<[u32; 3]> = vertices
+            .iter()
+            .flat_map(|&v| m.star(v, tent))
+            .filter(|&tri| tri != GONE)
+            .map(canonical)
+            .collect();
+        seen.into_iter().filter(|&t| self.is(m, t)).count()
+    }
 }
 
 #[cfg(test)]
@@ -246,11 +331,33 @@ mod tests {
     }
 
     #[test]
+    fn a_triangle_is_across_a_line_its_normal_is_near() {
+        let lines = [Some([1.0, 0.0, 0.0]), None, None];
+        let cos = ACROSS_LINE_DEG.to_radians().cos();
+        let tilted = |deg: f64| {
+            let a = deg.to_radians();
+            [a.cos(), a.sin(), 0.0]
+        };
+        // Either way along the line; a face containing it is never across.
+        for (n, across) in [
+            ([1.0, 0.0, 0.0], true),
+            ([-1.0, 0.0, 0.0], true),
+            (tilted(55.0), true),
+            (tilted(65.0), false),
+            ([0.0, 0.0, 1.0], false),
+        ] {
+            assert_eq!(is_across(n, [0, 1, 2], &lines, cos), across, "{n:?}");
+        }
+        // Vertices without a line, or beyond the slice, have none.
+        assert!(!is_across([1.0, 0.0, 0.0], [1, 2, 7], &lines, cos));
+    }
+
+    #[test]
     fn a_clean_cube_is_left_alone() {
         let (pos, kinds, mut tris) = cube();
         let before = tris.clone();
         let (f, s, a) = cosines();
-        assert_eq!(unfold(&mut tris, &pos, &kinds, f, s, a), 0);
+        assert_eq!(unfold(&mut tris, &pos, &kinds, &[], f, s, a), 0);
         assert_eq!(tris, before);
     }
 
@@ -277,7 +384,7 @@ mod tests {
         tris.push([p, 1, m]);
         tris.push([p, m, 0]);
         let (f, s, a) = cosines();
-        assert_eq!(unfold(&mut tris, &pos, &kinds, f, s, a), 1);
+        assert_eq!(unfold(&mut tris, &pos, &kinds, &[], f, s, a), 1);
         assert_eq!(canonical(&tris), clean);
     }
 }
