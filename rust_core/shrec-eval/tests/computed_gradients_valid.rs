@@ -7,9 +7,23 @@
 
 use shrec::gradient::{reliable_gradients, ReliabilityTest, ReliableParams};
 use shrec::isovert::IsovertParams;
-use shrec::{extract, Method, NoProgress, Params};
-use shrec_eval::families::{generate, Family, DEFAULT_IDEAL_RESOLUTION};
+use shrec::{extract, Extraction, Gradients, Method, NoProgress, Params};
+use shrec_eval::families::{generate, Family, Generated, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{evaluate, EvalOptions};
+
+/// SHREC on `g` with `gradients` and the k = 7 selection.
+fn extract_k7(g: &Generated, gradients: &Gradients) -> Extraction {
+    let params = Params {
+        isovalue: g.isovalue,
+        method: Method::Shrec,
+        isovert: IsovertParams {
+            neighbourhood: 7,
+            ..IsovertParams::default()
+        },
+        ..Params::default()
+    };
+    extract(&g.volume, Some(gradients), &params, &mut NoProgress).unwrap()
+}
 
 #[test]
 fn pockets_and_pinches_are_repaired() {
@@ -22,16 +36,7 @@ fn pockets_and_pinches_are_repaired() {
     for seed in [1, 4, 5, 23] {
         let g = generate(Family::TwoCubes, seed, spacing).unwrap();
         let gradients = reliable_gradients(&g.volume, &reliable);
-        let params = Params {
-            isovalue: g.isovalue,
-            method: Method::Shrec,
-            isovert: IsovertParams {
-                neighbourhood: 7,
-                ..IsovertParams::default()
-            },
-            ..Params::default()
-        };
-        let ex = extract(&g.volume, Some(&gradients), &params, &mut NoProgress).unwrap();
+        let ex = extract_k7(&g, &gradients);
         let opts = EvalOptions {
             bounds: Some(g.volume.grid().bounds()),
             cube_size: 1.0,
@@ -61,16 +66,7 @@ fn triangles_across_a_sharp_line_are_collapsed() {
     for seed in [22, 34] {
         let g = generate(Family::TwoCubes, seed, spacing).unwrap();
         let gradients = reliable_gradients(&g.volume, &ReliableParams::default());
-        let params = Params {
-            isovalue: g.isovalue,
-            method: Method::Shrec,
-            isovert: IsovertParams {
-                neighbourhood: 7,
-                ..IsovertParams::default()
-            },
-            ..Params::default()
-        };
-        let ex = extract(&g.volume, Some(&gradients), &params, &mut NoProgress).unwrap();
+        let ex = extract_k7(&g, &gradients);
         let opts = EvalOptions {
             bounds: Some(g.volume.grid().bounds()),
             cube_size: 1.0,
