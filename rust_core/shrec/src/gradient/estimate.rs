@@ -363,10 +363,10 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
     let f = volume.values();
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
-        let central: [f32; 3] =
-            std::array::from_fn(|a| axis_difference(f, v, c[a], dims[a], strides[a], spacing[a]));
-        let steep = EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt();
-        let mut blended = false;
+        // The gentler slope beside the steepest turning point between two
+        // kinks; the central gradient it is compared with is computed only
+        // when there is one.
+        let mut turn_slope: f64 = 0.0;
         let g = std::array::from_fn(|a| {
             let (n, s, h) = (dims[a], strides[a], spacing[a]);
             if c[a] < 2 || c[a] + 2 >= n {
@@ -385,9 +385,10 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
                     (true, true) if bend_b < bend_d => Some(b),
                     (true, true) => Some(d),
                     _ => {
-                        let turning = b * d < 0.0 && b.abs().min(d.abs()) / h > steep;
                         let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
-                        blended |= turning && bends;
+                        if b * d < 0.0 && bends {
+                            turn_slope = turn_slope.max(b.abs().min(d.abs()) / h);
+                        }
                         None
                     }
                 }
@@ -396,6 +397,12 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
             };
             (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
         });
+        let blended = turn_slope > 0.0 && {
+            let central: [f32; 3] = std::array::from_fn(|a| {
+                axis_difference(f, v, c[a], dims[a], strides[a], spacing[a])
+            });
+            turn_slope > EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt()
+        };
         if blended {
             MISSING
         } else {
