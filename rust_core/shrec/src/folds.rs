@@ -73,14 +73,15 @@ pub fn unfold(
 ) -> usize {
     let mut m = Collapser::new(std::mem::take(triangles), positions, kinds, cos_sharp);
     let across = Across::new(lines);
+    let defective = |m: &Collapser, t: u32| is_folded(m, t, cos_fold) || across.live(m, t);
     let mut collapsed = 0;
     for _ in 0..MAX_PASSES {
         let folded: Vec<u32> = (0..m.triangles.len() as u32)
-            .filter(|&t| is_folded(&m, t, cos_fold) || across.live(&m, t))
+            .filter(|&t| defective(&m, t))
             .collect();
         let before = collapsed;
         for t in folded {
-            if !(is_folded(&m, t, cos_fold) || across.live(&m, t)) {
+            if !defective(&m, t) {
                 continue;
             }
             let mut from = m.triangles[t as usize];

@@ -48,6 +48,26 @@ fn near_surface<'a>(
     })
 }
 
+/// Over the vertices within 1.5 of the surface of `f` ([`near_surface`]):
+/// how many there are, how many keep a gradient in `g`, and the largest
+/// angle (degrees) between a kept gradient and `normal` there.
+fn kept_near_surface(
+    grid: &Grid,
+    g: &Gradients,
+    f: impl Fn([f64; 3]) -> f64,
+    normal: impl Fn([f64; 3]) -> [f64; 3],
+) -> (usize, usize, f64) {
+    let (mut near, mut kept, mut worst) = (0, 0, 0.0f64);
+    for (v, _, p) in near_surface(grid, f, 1.5) {
+        near += 1;
+        if let Some(got) = g.get(v) {
+            kept += 1;
+            worst = worst.max(angle_deg(to_f64(got), normal(p)));
+        }
+    }
+    (near, kept, worst)
+}
+
 #[test]
 fn central_differences_are_exact_on_a_linear_field_everywhere() {
     // Dyadic spacing, origin and coefficients: every sample and every
@@ -529,16 +549,9 @@ fn a_sphere_on_an_anisotropic_grid_keeps_its_gradients() {
     let sdf = sphere(centre, 10.0);
     let volume = sample(grid, &sdf);
     let g = reliable_gradients(&volume, &ReliableParams::default());
-    let (mut near, mut kept) = (0, 0);
-    let mut worst: f64 = 0.0;
-    for (v, _, p) in near_surface(&grid, &sdf, 1.5) {
-        near += 1;
-        if let Some(got) = g.get(v) {
-            kept += 1;
-            let normal = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
-            worst = worst.max(angle_deg(to_f64(got), normal));
-        }
-    }
+    let (near, kept, worst) = kept_near_surface(&grid, &g, &sdf, |p| {
+        [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]
+    });
     assert!(near > 1000, "{near}");
     assert!(kept * 100 >= near * 98, "kept {kept} of {near}");
     assert!(worst < 5.0, "worst angle {worst:.2} degrees");
@@ -588,15 +601,7 @@ fn blends_beside_the_edges_of_a_turned_cube_on_an_anisotropic_grid_are_not_kept(
     let f = |p: [f64; 3]| plane(face(p), p);
     let volume = sample(grid, f);
     let g = reliable_gradients(&volume, &ReliableParams::default());
-    let (mut near, mut kept) = (0, 0);
-    let mut worst: f64 = 0.0;
-    for (v, _, p) in near_surface(&grid, &f, 1.5) {
-        near += 1;
-        if let Some(got) = g.get(v) {
-            kept += 1;
-            worst = worst.max(angle_deg(to_f64(got), face(p)));
-        }
-    }
+    let (near, kept, worst) = kept_near_surface(&grid, &g, f, &face);
     assert!(near > 1000, "{near}");
     assert!(kept * 100 >= near * 80, "kept {kept} of {near}");
     assert!(worst < 8.0, "worst angle {worst:.2} degrees");
