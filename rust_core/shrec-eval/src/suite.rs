@@ -402,6 +402,9 @@ pub struct Summary {
     pub non_manifold: usize,
     pub boundary_edges: usize,
     pub orientation_errors: usize,
+    /// Closed manifold meshes that face inward (enclosed volume not
+    /// positive): the orientation rule got the inside wrong.
+    pub inward: usize,
     pub degenerate: usize,
     pub under_1_deg: usize,
     pub median_seconds: f64,
@@ -439,6 +442,7 @@ pub fn summarize(report: &SuiteReport) -> Vec<Summary> {
                     non_manifold: 0,
                     boundary_edges: 0,
                     orientation_errors: 0,
+                    inward: 0,
                     degenerate: 0,
                     under_1_deg: 0,
                     median_seconds: 0.0,
@@ -471,6 +475,7 @@ pub fn summarize(report: &SuiteReport) -> Vec<Summary> {
         s.non_manifold += m.non_manifold_edges + m.non_manifold_vertices;
         s.boundary_edges += m.boundary_edges;
         s.orientation_errors += m.orientation_errors;
+        s.inward += usize::from(m.enclosed_volume.is_some_and(|v| v <= 0.0));
         s.degenerate += m.degenerate_triangles;
         s.under_1_deg += m.triangles_under_1_deg;
     }
@@ -496,9 +501,9 @@ pub fn format_table(summaries: &[Summary], threads: usize) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "{:<9} {:<7} {:<6} {:<11} {:>4} {:>7} {:>9} {:>9} {:>8} {:>8} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8}",
+        "{:<9} {:<7} {:<6} {:<11} {:>4} {:>7} {:>9} {:>9} {:>8} {:>8} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8}",
         "family", "method", "grad", "spacing", "runs", "deg=0", "deg max", "deg mean", "ang max", "ang mean",
-        ">30", ">40", ">50", "nonman", "bound", "orient", "degen", "<1deg", "median s"
+        ">30", ">40", ">50", "nonman", "bound", "orient", "inward", "degen", "<1deg", "median s"
     );
     for s in summaries {
         let spacing = if s.spacing == [1.0; 3] {
@@ -508,7 +513,7 @@ pub fn format_table(summaries: &[Summary], threads: usize) -> String {
         };
         let _ = writeln!(
             t,
-            "{:<9} {:<7} {:<6} {:<11} {:>4} {:>7} {:>9} {:>9.1} {:>8.1} {:>8.1} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8.3}",
+            "{:<9} {:<7} {:<6} {:<11} {:>4} {:>7} {:>9} {:>9.1} {:>8.1} {:>8.1} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8.3}",
             s.family.name(),
             s.method,
             s.gradients,
@@ -525,6 +530,7 @@ pub fn format_table(summaries: &[Summary], threads: usize) -> String {
             s.non_manifold,
             s.boundary_edges,
             s.orientation_errors,
+            s.inward,
             s.degenerate,
             s.under_1_deg,
             s.median_seconds,
@@ -537,7 +543,7 @@ pub fn format_table(summaries: &[Summary], threads: usize) -> String {
             );
         }
     }
-    let _ = writeln!(t, "threads: {threads}; angle distances in degrees; >30/>40/>50: most triangles over that angle in one run");
+    let _ = writeln!(t, "threads: {threads}; angle distances in degrees; >30/>40/>50: most triangles over that angle in one run; inward: closed meshes facing inward");
     t
 }
 

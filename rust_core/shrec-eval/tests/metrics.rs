@@ -114,6 +114,26 @@ fn grid_cube_shapes() {
 }
 
 #[test]
+fn enclosed_volume_only_for_closed_meshes() {
+    let cube = grid_cube(4);
+    let r = evaluate(&cube, None, &cube_opts());
+    assert!((r.enclosed_volume.unwrap() - 1.0).abs() < 1e-9);
+    let mut inside_out = cube.clone();
+    for t in &mut inside_out.triangles {
+        t.swap(1, 2);
+    }
+    let r = evaluate(&inside_out, None, &cube_opts());
+    assert!((r.enclosed_volume.unwrap() + 1.0).abs() < 1e-9);
+    let mut open = cube;
+    open.triangles.pop();
+    assert_eq!(evaluate(&open, None, &cube_opts()).enclosed_volume, None);
+    assert_eq!(
+        evaluate(&Mesh::default(), None, &cube_opts()).enclosed_volume,
+        None
+    );
+}
+
+#[test]
 fn coarse_cube_against_fine_cube_is_perfect() {
     let coarse = grid_cube(1);
     let fine = grid_cube(4);

@@ -106,6 +106,11 @@ pub struct Report {
     pub invalid_triangles: usize,
     /// Vertices with a NaN or infinite coordinate.
     pub non_finite_vertices: usize,
+    /// Signed enclosed volume (world units cubed) of a closed manifold
+    /// mesh: positive when it faces outward. None when the mesh is open or
+    /// non-manifold, where a signed volume means nothing.
+    #[serde(default)]
+    pub enclosed_volume: Option<f64>,
 }
 
 /// Longest side of a box, 1 when there is no usable box (no vertices, a
@@ -156,6 +161,8 @@ pub fn evaluate(mesh: &Mesh, ideal: Option<&Mesh>, opts: &EvalOptions) -> Report
         triangles_under_4_deg: v.triangles_under_4_deg,
         invalid_triangles: v.invalid_triangles,
         non_finite_vertices: v.non_finite_vertices,
+        enclosed_volume: (v.boundary_edges == 0 && v.non_manifold_edges == 0 && v.triangles > 0)
+            .then_some(v.signed_volume),
         ..Report::default()
     };
     let Some(q) = q else {

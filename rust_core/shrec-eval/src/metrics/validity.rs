@@ -44,6 +44,11 @@ pub struct Validity {
     pub min_angle_deg: f64,
     pub triangles_under_1_deg: usize,
     pub triangles_under_4_deg: usize,
+    /// Signed volume enclosed by the well-formed triangles (divergence
+    /// theorem, world units cubed): positive when a closed surface faces
+    /// outward, negative when it faces inward. Only meaningful when the mesh
+    /// is closed and manifold.
+    pub signed_volume: f64,
 }
 
 /// Computes the validity counts of `mesh`. Never panics on hostile input:
@@ -119,6 +124,15 @@ pub(crate) fn validity_prepared(prep: &Prepared, table: &EdgeTable) -> Validity 
     };
     v.triangles_under_1_deg = under[0];
     v.triangles_under_4_deg = under[1];
+
+    // A sequential sum: the same bits whatever the thread count.
+    v.signed_volume = (0..prep.num_triangles())
+        .filter(|&t| !prep.class[t].invalid())
+        .map(|t| {
+            let c = prep.corners(t);
+            dot(c[0], cross(c[1], c[2])) / 6.0
+        })
+        .sum();
 
     v.non_manifold_vertices = non_manifold_vertex_flags(prep)
         .iter()
@@ -298,6 +312,20 @@ mod tests {
         );
         assert_eq!((v.non_manifold_vertices, v.degenerate_triangles), (0, 0));
         assert!((v.min_angle_deg - 45.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn enclosed_volume_has_the_orientation_sign() {
+        // The corner tetrahedron encloses 1/6; turned inside out, -1/6, and
+        // moving it away from the origin does not change the volume.
+        let outward = validity(&mesh(&TET_P, &TET)).signed_volume;
+        assert!((outward - 1.0 / 6.0).abs() < 1e-12, "{outward}");
+        let flipped: Vec<[u32; 3]> = TET.iter().map(|t| [t[0], t[2], t[1]]).collect();
+        let inward = validity(&mesh(&TET_P, &flipped)).signed_volume;
+        assert!((inward + 1.0 / 6.0).abs() < 1e-12, "{inward}");
+        let moved = TET_P.map(|p| [p[0] + 5.0, p[1] - 3.0, p[2] + 7.0]);
+        let far = validity(&mesh(&moved, &TET)).signed_volume;
+        assert!((far - 1.0 / 6.0).abs() < 1e-9, "{far}");
     }
 
     #[test]
