@@ -3,7 +3,8 @@
 `shrec suite --json` file: volumes with 0 degree errors, with more than 14,
 with oriented angle distance under 30 degrees, and the validity counts
 (inward: closed meshes whose enclosed volume is not positive). A second
-table gives the same counts per family with both spacings together.
+table gives the same counts per family with both spacings together (not for
+CT-like runs).
 CT-like runs (gradient sources named like reliable-k7-ct1) are grouped by
 noise level.
 
@@ -49,7 +50,10 @@ def main(path):
         print(line + (f"  {failed} failed" if failed else ""))
     families = defaultdict(list)
     for (noise, family, source, _), rs in groups.items():
-        families[(noise, family, source)] += [r for r in rs if r.get("error") is None]
+        if noise == "-":
+            families[(noise, family, source)] += [r for r in rs if r.get("error") is None]
+    if not families:
+        return
     print()
     print(f"{'noise%':7}{'family':9}{'grad':13}{'n':>4}{'deg0':>12}{'ad<30':>12}  (both spacings)")
     for k in sorted(families):
