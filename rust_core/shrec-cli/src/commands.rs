@@ -284,7 +284,7 @@ fn is_inv3(path: &Path) -> bool {
 }
 
 /// Reads a scalar volume: an InVesalius project (`.inv3`) or a NRRD file.
-fn read_volume(path: &Path) -> Result<ScalarFile, String> {
+pub fn read_volume(path: &Path) -> Result<ScalarFile, String> {
     let result = if is_inv3(path) {
         read_inv3(path).map_err(|e| e.to_string())
     } else {
@@ -293,7 +293,7 @@ fn read_volume(path: &Path) -> Result<ScalarFile, String> {
     result.map_err(|e| format!("reading {}: {e}", path.display()))
 }
 
-fn recorded_isovalue(file: &ScalarFile) -> Option<f64> {
+pub fn recorded_isovalue(file: &ScalarFile) -> Option<f64> {
     file.key_values
         .iter()
         .find(|(k, _)| k == ISOVALUE_KEY)
@@ -377,6 +377,14 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             "features: {} edge vertices, {} corner vertices",
             count(shrec::FeatureKind::Edge),
             count(shrec::FeatureKind::Corner)
+        );
+    }
+    let peak = crate::bench::peak_rss_bytes();
+    if peak > 0 {
+        println!(
+            "peak resident memory: {:.1} MiB ({:.2} x the volume as f32)",
+            peak as f64 / (1u64 << 20) as f64,
+            peak as f64 / (4 * grid.num_vertices()) as f64
         );
     }
     if let Some(p) = &a.stats_json {

@@ -1,6 +1,7 @@
 //! The `shrec` command line: generate benchmark volumes, extract isosurfaces,
 //! evaluate meshes and run the benchmark suite.
 
+mod bench;
 mod commands;
 mod plot;
 mod progress;
@@ -36,6 +37,8 @@ enum Command {
     Eval(commands::EvalArgs),
     /// Run the benchmark suite and print its tables.
     Suite(commands::SuiteArgs),
+    /// Time every method on one volume (and Flying Edges), or a family over grid sizes.
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Convert(a) => commands::convert(a),
         Command::Eval(a) => commands::eval(a),
         Command::Suite(a) => commands::suite(a),
+        Command::Bench(a) => bench::bench(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

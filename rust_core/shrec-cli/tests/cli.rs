@@ -282,3 +282,129 @@ fn suite_writes_json_and_charts() {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}");
     }
 }
+
+#[test]
+fn bench_times_every_method_on_the_extract_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "cone.nrrd");
+    let grad = p(dir.path(), "cone-grad.nrrd");
+    ok(&[
+        "gen",
+        "cone",
+        "--seed",
+        "3",
+        "-o",
+        &vol,
+        "--grad-out",
+        &grad,
+    ]);
+    let json = p(dir.path(), "bench.json");
+    let stdout = ok(&[
+        "--threads",
+        "2",
+        "bench",
+        &vol,
+        "--grad",
+        &grad,
+        "--runs",
+        "3",
+        "--no-flying-edges",
+        "--json",
+        &json,
+    ]);
+    assert!(stdout.contains("median of 3 runs"), "{stdout}");
+    assert!(
+        stdout.contains("vtkFlyingEdges3D: not measured: skipped"),
+        "{stdout}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["threads"], 2);
+    assert_eq!(r["flying_edges_seconds"], serde_json::Value::Null);
+    let runs = r["runs"].as_array().unwrap();
+    let pairs: Vec<(String, String)> = runs
+        .iter()
+        .map(|x| {
+            (
+                x["method"].as_str().unwrap().to_string(),
+                x["gradients"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want = [
+        ("shrec", "exact"),
+        ("mergesharp", "exact"),
+        ("dc", "exact"),
+        ("shrec", "reliable"),
+        ("mergesharp", "reliable"),
+        ("dc", "reliable"),
+        ("dualmc", "none"),
+        ("mc", "none"),
+    ];
+    assert_eq!(
+        pairs,
+        want.map(|(m, g)| (m.to_string(), g.to_string())).to_vec()
+    );
+    // Each benched run is the mesh `shrec extract` writes for the same input.
+    for x in runs {
+        let (method, gradients) = (
+            x["method"].as_str().unwrap(),
+            x["gradients"].as_str().unwrap(),
+        );
+        assert_eq!(x["runs"], 3);
+        assert!(x["median_seconds"].as_f64().unwrap() > 0.0);
+        assert!(x["peak_rss_bytes"].as_u64().unwrap() > 0);
+        let stats = p(dir.path(), "stats.json");
+        let mesh = p(dir.path(), "mesh.ply");
+        let mut args = vec![
+            "extract",
+            &vol,
+            "--method",
+            method,
+            "-o",
+            &mesh,
+            "--stats-json",
+            &stats,
+        ];
+        if gradients == "exact" {
+            args.extend(["--grad", &grad]);
+        }
+        ok(&args);
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        assert_eq!(x["triangles"], s["triangles"], "{method} with {gradients}");
+    }
+    let times = r["gradient_times"].as_array().unwrap();
+    assert_eq!(times[0]["method"], "reliable");
+    assert_eq!(times[1]["method"], "central");
+}
+
+#[test]
+fn bench_scaling_fits_an_exponent() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = p(dir.path(), "scaling.json");
+    let stdout = ok(&[
+        "bench",
+        "--scaling",
+        "cone",
+        "--sizes",
+        "40,60",
+        "--runs",
+        "1",
+        "--json",
+        &json,
+    ]);
+    assert!(
+        stdout.contains("time ~ (voxels + active cubes)^"),
+        "{stdout}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows[0]["dims"], serde_json::json!([40, 40, 40]));
+    assert_eq!(rows[1]["dims"], serde_json::json!([60, 60, 60]));
+    assert_eq!(rows[1]["voxels"], 216_000);
+    assert!(r["fitted_exponent"].as_f64().is_some());
+    assert!(err(&["bench"]).contains("give a volume (VOL.nrrd) or --scaling FAMILY"));
+    assert!(err(&["bench", "--scaling", "cone", "--sizes", "4"]).contains("too few"));
+}

@@ -487,6 +487,7 @@ fn sharp(
         .collect();
     let full_quads = quads(volume, scan, &dv);
     let mut triangles = collapse_quads(&full_quads, &vertex_map, &positions, !face_positive);
+    stages.done("quadrilaterals", 0.85)?;
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
         stages.stats.removed_pockets = remove_pockets(&mut triangles, &positions);
@@ -515,7 +516,9 @@ fn sharp(
             stages.stats.removed_fins = r.removed_fins;
             stages.stats.lost_corners = r.corners;
         }
+        stages.done("pinches and lost corners", 0.88)?;
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
+        stages.done("edge flips", 0.9)?;
         // The tangent plane of each unmerged vertex of a single-vertex cube
         // (a cube with several vertices has no one plane).
         let normals: Vec<Option<[f64; 3]>> = (0..dv.num_vertices())
@@ -534,6 +537,7 @@ fn sharp(
             TangentPlanes::new(&normals, &positions),
             &params.crease_repair,
         );
+        stages.done("sharp-graph repair", 0.93)?;
         stages.stats.snapped_corners = snap_truncated_corners(
             &mut triangles,
             &mut positions,
@@ -558,14 +562,15 @@ fn sharp(
                 params.crease_repair.min_angle_deg.to_radians().cos(),
             );
         }
+        stages.done("corners and folds", 0.96)?;
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
         stages.stats.removed_pockets += remove_pockets(&mut triangles, &positions);
         if n > 0 || stages.stats.snapped_corners > 0 || stages.stats.placed_corners > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
         }
         stages.stats.collapsed_needles = n;
+        stages.done("needles", 1.0)?;
     }
-    stages.done("quadrilaterals", 1.0)?;
     let mesh = compact(positions, &triangles, Some(&kinds))?;
     if let Some(slot) = trace {
         *slot = Some(SharpTrace {
