@@ -116,34 +116,33 @@ pub fn collapse(
 /// triangles on each of its edges. Without the pair, the triangles around it
 /// meet edge to edge again. Returns how many triangles were removed.
 pub fn remove_opposite_pairs(triangles: &mut Vec<[u32; 3]>) -> usize {
-    use std::collections::HashMap;
+    use rayon::prelude::*;
     // Rotate each triangle to start at its smallest vertex: two triangles on
     // the same vertices then agree in the first slot, and their orientation
-    // tells from the order of the other two.
-    let key = |t: [u32; 3]| {
-        let k = (0..3).min_by_key(|&i| t[i]).unwrap_or(0);
-        [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
-    };
-    let mut by_set: HashMap<[u32; 3], (Vec<usize>, Vec<usize>)> = HashMap::new();
-    for (i, &t) in triangles.iter().enumerate() {
-        let r = key(t);
-        let (set, forward) = if r[1] < r[2] {
-            ([r[0], r[1], r[2]], true)
-        } else {
-            ([r[0], r[2], r[1]], false)
-        };
-        let entry = by_set.entry(set).or_default();
-        if forward {
-            entry.0.push(i);
-        } else {
-            entry.1.push(i);
-        }
-    }
+    // tells from the order of the other two. Sorting (vertex set, backward,
+    // index) puts each set's forward triangles, then its backward ones, in
+    // index order; the k-th forward pairs with the k-th backward.
+    let mut keyed: Vec<([u32; 3], bool, u32)> = triangles
+        .par_iter()
+        .enumerate()
+        .map(|(i, &t)| {
+            let k = (0..3).min_by_key(|&i| t[i]).unwrap_or(0);
+            let r = [t[k], t[(k + 1) % 3], t[(k + 2) % 3]];
+            if r[1] < r[2] {
+                (r, false, i as u32)
+            } else {
+                ([r[0], r[2], r[1]], true, i as u32)
+            }
+        })
+        .collect();
+    keyed.par_sort_unstable();
     let mut dead = vec![false; triangles.len()];
-    for (forward, backward) in by_set.values() {
-        for (&a, &b) in forward.iter().zip(backward) {
-            dead[a] = true;
-            dead[b] = true;
+    for group in keyed.chunk_by(|x, y| x.0 == y.0) {
+        let split = group.partition_point(|x| !x.1);
+        let (forward, backward) = group.split_at(split);
+        for (a, b) in forward.iter().zip(backward) {
+            dead[a.2 as usize] = true;
+            dead[b.2 as usize] = true;
         }
     }
     remove_marked(triangles, &dead)

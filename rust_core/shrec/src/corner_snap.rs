@@ -23,7 +23,7 @@ use crate::flip::{spoils_triangle, EdgeIndex};
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
 use nalgebra::{Matrix3, Vector3};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Smallest eigenvalue of the least-squares system below which the three
 /// chains are too close to parallel to meet at a point.
@@ -155,7 +155,7 @@ fn try_snap(
     // Sharp neighbours of vertex k of the triangle.
     let sharp_neighbours = |k: usize| -> Option<Vec<u32>> {
         let v = tri[k];
-        let mut edges: HashMap<u32, Vec<usize>> = HashMap::new();
+        let mut edges: HashMap<u32, Vec<usize>> = HashMap::default();
         for &i in &stars[k] {
             for &o in &triangles[i] {
                 if o != v {
@@ -229,7 +229,7 @@ fn try_snap(
     // Every edge at the merged vertex: one triangle each way. Only changed
     // triangles hold it (the others never held a, b or c), and every other
     // edge keeps its triangles (a vanishing triangle has two of a, b, c).
-    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::default();
     for t in &changed {
         for k in 0..3 {
             let e = (t[k], t[(k + 1) % 3]);
@@ -366,7 +366,7 @@ mod tests {
     fn truncated_cube(h: f64) -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>, [u32; 3]) {
         let (mut pos, mut kinds, tris) = cube();
         // The chamfer vertex on the cube edge from corner 7 to corner k.
-        let mut on_edge: HashMap<u32, u32> = HashMap::new();
+        let mut on_edge: HashMap<u32, u32> = HashMap::default();
         for k in [3u32, 5, 6] {
             let d = sub(pos[k as usize], pos[7]);
             on_edge.insert(k, pos.len() as u32);

@@ -22,7 +22,7 @@
 
 use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// When to flip an edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -107,8 +107,8 @@ pub(crate) struct EdgeIndex {
 
 impl EdgeIndex {
     pub fn new(triangles: &[[u32; 3]]) -> Self {
-        let mut half = HashMap::with_capacity(triangles.len() * 3);
-        let mut count: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut half = HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
+        let mut count: HashMap<(u32, u32), u32> = HashMap::default();
         for (t, tri) in triangles.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);

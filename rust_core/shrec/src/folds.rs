@@ -49,7 +49,7 @@
 use crate::crease_repair::{Collapser, Tentative, GONE};
 use crate::flip::{cos_between, spoils_triangle};
 use crate::mesh::FeatureKind;
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// Passes over the folded triangles; each looks at those the previous one
 /// left.
@@ -188,7 +188,7 @@ fn tentative(m: &Collapser, s: u32, n: u32, cos_min_angle: f64) -> Option<Tentat
             .filter(|&&t| !m.triangles[t as usize].contains(&s))
             .map(|&t| (t, m.triangles[t as usize])),
     );
-    let mut gone: HashSet<u32> = HashSet::new();
+    let mut gone: HashSet<u32> = HashSet::default();
     let corners = |t: [u32; 3]| t.map(|v| m.position(v));
     for &(t, moved) in changed.iter().filter(|c| c.1 != GONE) {
         if gone.contains(&t) {
@@ -242,7 +242,7 @@ fn judge(
 ) -> Option<(usize, usize)> {
     let ring = m.neighbours(tent.from);
     let count = |vertices: &[u32], tent: Option<&Tentative>| {
-        let mut folds: HashSet<(u32, u32)> = HashSet::new();
+        let mut folds: HashSet<(u32, u32)> = HashSet::default();
         let mut out = 0;
         for &v in vertices {
             let (edges, manifold) = m.edges(v, tent);

@@ -27,7 +27,7 @@ use crate::features::{IsoVertex, MergeMap, Selection};
 use crate::grid::Grid;
 use crate::mesh::FeatureKind;
 use crate::scan::CubeScan;
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// Triangles of the quadrilaterals `quads` (dual vertex ids) collapsed
 /// through `vertex_map` (section 10).
@@ -46,7 +46,7 @@ pub fn collapse_quads(
 
 /// Whether every directed edge appears once and its reverse once.
 fn edges_manifold(triangles: &[[u32; 3]]) -> bool {
-    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity(triangles.len() * 3);
+    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity_and_hasher(triangles.len() * 3, Default::default());
     for t in triangles {
         for k in 0..3 {
             if !directed.insert((t[k], t[(k + 1) % 3])) {

@@ -269,7 +269,7 @@ fn try_collapse(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::collections::HashMap;
+    use rustc_hash::FxHashMap as HashMap;
 
     /// A fan of six triangles around the centre 0 of a hexagon (1..=6), with
     /// vertex 7 a hair from the centre splitting the triangle (0, 1, 2).
@@ -312,7 +312,7 @@ mod tests {
         assert_eq!(triangles.len(), 6);
         assert!(min_angle_deg(&triangles, &positions) > 59.0);
         // Still a closed fan: every rim edge once, every spoke twice.
-        let mut count: HashMap<(u32, u32), usize> = HashMap::new();
+        let mut count: HashMap<(u32, u32), usize> = HashMap::default();
         for t in &triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);

@@ -29,7 +29,7 @@
 use crate::collapse::remove_opposite_pairs;
 use crate::lost_corners::collapse_quads;
 use crate::pockets::{remove_pockets, singular_vertices};
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A change of the collapse map: (dual vertex, new target) pairs.
 type Change = Vec<(u32, u32)>;
@@ -41,7 +41,7 @@ const MAX_PASSES: usize = 8;
 /// (one triangle) where the grid boundary cuts the surface, sorted.
 fn pinched_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
     // Per edge: triangles using it forward minus backward, and in all.
-    let mut sides: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity(triangles.len() * 3);
+    let mut sides: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
     for t in triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
@@ -86,7 +86,7 @@ struct Incidence {
 
 impl Incidence {
     fn new(quads: &[[u32; 4]], vertex_map: &[u32]) -> Self {
-        let mut quads_at: HashMap<u32, Vec<u32>> = HashMap::new();
+        let mut quads_at: HashMap<u32, Vec<u32>> = HashMap::default();
         for (q, corners) in quads.iter().enumerate() {
             for &v in corners {
                 let list = quads_at.entry(vertex_map[v as usize]).or_default();
@@ -169,11 +169,11 @@ pub fn heal_pinches(
         return 0;
     }
     // Quadrilaterals per dual vertex, for the incidence updates.
-    let mut quads_of: HashMap<u32, Vec<u32>> = HashMap::new();
+    let mut quads_of: HashMap<u32, Vec<u32>> = HashMap::default();
     let mut incidence = Incidence::new(quads, vertex_map);
     let mut changed = 0;
     for _ in 0..MAX_PASSES {
-        let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
+        let mut members: HashMap<u32, Vec<u32>> = HashMap::default();
         for (v, &m) in vertex_map.iter().enumerate() {
             if m != v as u32 {
                 members.entry(m).or_default().push(v as u32);
@@ -282,7 +282,7 @@ fn edge_candidates(
     // Members of either end, of a alone and of b alone, in quadrilaterals on
     // the edge; then every member of a, of b.
     let (mut of_a, mut of_b) = (Vec::new(), Vec::new());
-    for q in incidence.around(&HashSet::from([a])) {
+    for q in incidence.around(&HashSet::from_iter([a])) {
         let q = quads[q as usize];
         let m = q.map(|v| vertex_map[v as usize]);
         let on_edge = (0..4).any(|i| {
@@ -349,7 +349,7 @@ fn vertex_candidates(
     reverse: bool,
     r: u32,
 ) -> Vec<Change> {
-    let qs = incidence.around(&HashSet::from([r]));
+    let qs = incidence.around(&HashSet::from_iter([r]));
     let local = local_triangles(quads, &qs, vertex_map, positions, reverse);
     let mut out = Vec::new();
     for fan in fans_smallest_first(&local, r) {

@@ -18,7 +18,8 @@
 //! and takes no area from it: the pocket's triangles lie on top of each
 //! other.
 
-use std::collections::HashMap;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Largest pocket removed, in triangles. The collapse makes pockets from the
 /// quadrilaterals around one or two unmerged vertices, a dozen triangles at
@@ -33,25 +34,39 @@ fn edge_key(a: u32, b: u32) -> (u32, u32) {
     (a.min(b), a.max(b))
 }
 
+fn packed_edge_key(a: u32, b: u32) -> u64 {
+    (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
+}
+
+/// (undirected edge, triangle) for every edge of every triangle, sorted, so
+/// that the triangles of one edge are one run. A sort of a flat array
+/// instead of a map of lists: one allocation, and parallel.
+fn edge_triangles(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
+    let mut e: Vec<(u64, u32)> = triangles
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(i, t)| (0..3).map(move |k| (packed_edge_key(t[k], t[(k + 1) % 3]), i as u32)))
+        .collect();
+    e.par_sort_unstable();
+    e
+}
+
+/// The triangles on the edge with packed key `key`.
+fn triangles_on(edges: &[(u64, u32)], key: u64) -> &[(u64, u32)] {
+    let lo = edges.partition_point(|e| e.0 < key);
+    let hi = lo + edges[lo..].partition_point(|e| e.0 == key);
+    &edges[lo..hi]
+}
+
 /// Removes the pockets touching non-manifold edges or vertices; returns how
 /// many triangles went.
 pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> usize {
-    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
-    for (i, t) in triangles.iter().enumerate() {
-        for k in 0..3 {
-            edges
-                .entry(edge_key(t[k], t[(k + 1) % 3]))
-                .or_default()
-                .push(i as u32);
-        }
-    }
-    let singular_edge = |t: &[u32; 3], k: usize| edges[&edge_key(t[k], t[(k + 1) % 3])].len() != 2;
+    let edges = edge_triangles(triangles);
+    let singular_edge =
+        |t: &[u32; 3], k: usize| triangles_on(&edges, packed_edge_key(t[k], t[(k + 1) % 3])).len() != 2;
+    let any_singular_edge = edges.chunk_by(|x, y| x.0 == y.0).any(|run| run.len() != 2);
     let singular_v = singular_vertices(triangles);
-    if singular_v.is_empty()
-        && !triangles
-            .iter()
-            .any(|t| (0..3).any(|k| singular_edge(t, k)))
-    {
+    if singular_v.is_empty() && !any_singular_edge {
         return 0;
     }
     // Components across manifold edges: two triangles on an edge of exactly
@@ -65,15 +80,15 @@ pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> 
         }
         x
     }
-    for ts in edges.values() {
-        if let [a, b] = ts[..] {
+    for run in edges.chunk_by(|x, y| x.0 == y.0) {
+        if let [(_, a), (_, b)] = run[..] {
             let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
             if ra != rb {
                 parent[ra.max(rb) as usize] = ra.min(rb);
             }
         }
     }
-    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
+    let mut members: HashMap<u32, Vec<u32>> = HashMap::default();
     for i in 0..n as u32 {
         let r = find(&mut parent, i);
         members.entry(r).or_default().push(i);
@@ -105,7 +120,7 @@ pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> 
 
 /// Every directed edge of the set has its reverse in the set, once.
 fn closed(ts: impl Iterator<Item = [u32; 3]>) -> bool {
-    let mut directed: HashMap<(u32, u32), i32> = HashMap::new();
+    let mut directed: HashMap<(u32, u32), i32> = HashMap::default();
     for t in ts {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
@@ -136,7 +151,7 @@ fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -
 
 /// Vertices whose triangles form more than one fan (or an open fan and
 /// something else): the link of the vertex is not one cycle.
-pub fn singular_vertices(triangles: &[[u32; 3]]) -> std::collections::HashSet<u32> {
+pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
     // (vertex, triangle) pairs grouped by vertex: sparse, so a few local
     // triangles of a large mesh cost only their own size.
     let mut pairs: Vec<(u32, u32)> = triangles
@@ -144,8 +159,8 @@ pub fn singular_vertices(triangles: &[[u32; 3]]) -> std::collections::HashSet<u3
         .enumerate()
         .flat_map(|(i, t)| t.iter().map(move |&v| (v, i as u32)))
         .collect();
-    pairs.sort_unstable();
-    let mut out = std::collections::HashSet::new();
+    pairs.par_sort_unstable();
+    let mut out = rustc_hash::FxHashSet::default();
     for group in pairs.chunk_by(|x, y| x.0 == y.0) {
         let v = group[0].0;
         let ts: Vec<u32> = group.iter().map(|&(_, t)| t).collect();

@@ -70,8 +70,8 @@ pub fn grid_cube(
     n: u32,
     mut pick: impl FnMut() -> bool,
 ) -> (Vec<V>, Vec<FeatureKind>, Vec<[u32; 3]>) {
-    use std::collections::HashMap;
-    let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
+    use rustc_hash::FxHashMap as HashMap;
+    let mut ids: HashMap<[u32; 3], u32> = HashMap::default();
     let mut pos = Vec::new();
     let mut kinds = Vec::new();
     let mut id = |c: [u32; 3], pos: &mut Vec<V>, kinds: &mut Vec<FeatureKind>| {
@@ -128,8 +128,8 @@ pub fn grid_cube(
 /// by another (closed, manifold at edges, consistently oriented), and no
 /// triangle repeats a vertex.
 pub fn closed_and_oriented(tris: &[[u32; 3]]) -> bool {
-    use std::collections::HashMap;
-    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    use rustc_hash::FxHashMap as HashMap;
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::default();
     for t in tris {
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
             return false;

@@ -6,47 +6,13 @@ use crate::cube::{corner_offset, edge_corners, edge_id};
 use crate::features::CubeState;
 use crate::mesh::FeatureKind;
 use crate::table::ConfigEntry;
-use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::OnceLock;
 
-/// A small multiplicative hasher for the integer keys of the merge state
-/// (lookups only: no result depends on iteration order).
-#[derive(Debug, Default, Clone, Copy)]
-pub(super) struct FxHasher(u64);
-
-impl FxHasher {
-    #[inline]
-    fn add(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-}
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.add(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, i: u32) {
-        self.add(u64::from(i));
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-    fn write_i64(&mut self, i: i64) {
-        self.add(i as u64);
-    }
-    fn write_usize(&mut self, i: usize) {
-        self.add(i as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-pub(super) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
-pub(super) type FxSet<K> = HashSet<K, BuildHasherDefault<FxHasher>>;
+/// Maps and sets of the integer keys of the merge state, with a fast
+/// non-cryptographic hash (lookups only: no result depends on iteration
+/// order).
+pub(super) type FxMap<K, V> = rustc_hash::FxHashMap<K, V>;
+pub(super) type FxSet<K> = rustc_hash::FxHashSet<K>;
 
 /// Integer cube coordinates (signed, so offsets may leave the grid).
 pub(super) type Coords = [i64; 3];

@@ -9,7 +9,7 @@
 use crate::features::{CubeState, IsoVertex, Selection};
 use crate::grid::Grid;
 use crate::scan::CubeScan;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Side (in cubes) of the bins of the spatial index of selected cubes.
 const BIN_WIDTH: i64 = 8;
@@ -83,7 +83,7 @@ impl<'a> Engine<'a> {
             cube_dims: grid.cube_dims().map(|d| d as i64),
             state: vec![CubeState::Free; isov.len()],
             order: Vec::new(),
-            bins: HashMap::new(),
+            bins: HashMap::default(),
         }
     }
 
