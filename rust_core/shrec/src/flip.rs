@@ -21,8 +21,8 @@
 //! result does not depend on the number of threads.
 
 use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
-use serde::{Deserialize, Serialize};
 use rustc_hash::FxHashMap as HashMap;
+use serde::{Deserialize, Serialize};
 
 /// When to flip an edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -46,7 +46,8 @@ pub fn collapse_quads(
 
 /// Whether every directed edge appears once and its reverse once.
 fn edges_manifold(triangles: &[[u32; 3]]) -> bool {
-    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity_and_hasher(triangles.len() * 3, Default::default());
+    let mut directed: HashSet<(u32, u32)> =
+        HashSet::with_capacity_and_hasher(triangles.len() * 3, Default::default());
     for t in triangles {
         for k in 0..3 {
             if !directed.insert((t[k], t[(k + 1) % 3])) {

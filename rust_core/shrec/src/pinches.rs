@@ -41,7 +41,8 @@ const MAX_PASSES: usize = 8;
 /// (one triangle) where the grid boundary cuts the surface, sorted.
 fn pinched_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
     // Per edge: triangles using it forward minus backward, and in all.
-    let mut sides: HashMap<(u32, u32), (i32, u32)> = HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
+    let mut sides: HashMap<(u32, u32), (i32, u32)> =
+        HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
     for t in triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);

@@ -45,7 +45,9 @@ fn edge_triangles(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
     let mut e: Vec<(u64, u32)> = triangles
         .par_iter()
         .enumerate()
-        .flat_map_iter(|(i, t)| (0..3).map(move |k| (packed_edge_key(t[k], t[(k + 1) % 3]), i as u32)))
+        .flat_map_iter(|(i, t)| {
+            (0..3).map(move |k| (packed_edge_key(t[k], t[(k + 1) % 3]), i as u32))
+        })
         .collect();
     e.par_sort_unstable();
     e
@@ -62,8 +64,9 @@ fn triangles_on(edges: &[(u64, u32)], key: u64) -> &[(u64, u32)] {
 /// many triangles went.
 pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> usize {
     let edges = edge_triangles(triangles);
-    let singular_edge =
-        |t: &[u32; 3], k: usize| triangles_on(&edges, packed_edge_key(t[k], t[(k + 1) % 3])).len() != 2;
+    let singular_edge = |t: &[u32; 3], k: usize| {
+        triangles_on(&edges, packed_edge_key(t[k], t[(k + 1) % 3])).len() != 2
+    };
     let any_singular_edge = edges.chunk_by(|x, y| x.0 == y.0).any(|run| run.len() != 2);
     let singular_v = singular_vertices(triangles);
     if singular_v.is_empty() && !any_singular_edge {

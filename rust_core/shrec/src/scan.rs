@@ -4,7 +4,6 @@
 //! configuration byte per cube (bit c set when corner c is positive) and the
 //! sorted list of active cubes; nothing else is kept per voxel.
 
-use crate::cube::corner_offset;
 use crate::grid::Grid;
 use crate::volume::Volume;
 use rayon::prelude::*;
@@ -17,37 +16,65 @@ pub struct CubeScan {
 }
 
 impl CubeScan {
-    /// Scan every cube in parallel, one z-slab of cubes per task.
+    /// Scan every cube in parallel, one z-slab of cubes per task. Each
+    /// vertex of the slab's four vertex rows per cube row is compared with
+    /// the isovalue once, and a cube's byte is assembled from the sign bits
+    /// of its eight corners (corner c at offset (c & 1, c >> 1 & 1, c >> 2)).
     pub fn new(volume: &Volume, isovalue: f64) -> Self {
         let grid = volume.grid();
         let [cx, cy, _] = grid.cube_dims();
+        let nx = grid.dims()[0];
         let slab = cx * cy;
         let values = volume.values();
-        let strides = grid.vertex_strides();
-        let corner_step: [usize; 8] = std::array::from_fn(|c| {
-            let o = corner_offset(c);
-            o[0] * strides[0] + o[1] * strides[1] + o[2] * strides[2]
-        });
         let mut configs = vec![0u8; grid.num_cubes()];
         let active_per_slab: Vec<Vec<usize>> = configs
             .par_chunks_mut(slab)
             .enumerate()
             .map(|(k, out)| {
+                let signs = |j: usize, kk: usize, row: &mut Vec<u8>| {
+                    let start = grid.vertex_index(0, j, kk);
+                    row.clear();
+                    row.extend(
+                        values[start..start + nx]
+                            .iter()
+                            .map(|&v| u8::from(f64::from(v) >= isovalue)),
+                    );
+                };
+                // Rows (j, k), (j + 1, k), (j, k + 1), (j + 1, k + 1); the
+                // upper pair of one cube row is the lower pair of the next.
+                let (mut lo0, mut lo1, mut hi0, mut hi1) = (
+                    Vec::with_capacity(nx),
+                    Vec::with_capacity(nx),
+                    Vec::with_capacity(nx),
+                    Vec::with_capacity(nx),
+                );
+                signs(0, k, &mut lo0);
+                signs(0, k + 1, &mut lo1);
                 let mut active = Vec::new();
                 for j in 0..cy {
-                    for i in 0..cx {
-                        let v0 = grid.vertex_index(i, j, k);
-                        let mut config = 0u8;
-                        for (c, step) in corner_step.iter().enumerate() {
-                            if f64::from(values[v0 + step]) >= isovalue {
-                                config |= 1 << c;
-                            }
-                        }
-                        out[i + cx * j] = config;
-                        if config != 0 && config != 255 {
-                            active.push(grid.cube_index(i, j, k));
-                        }
+                    signs(j + 1, k, &mut hi0);
+                    signs(j + 1, k + 1, &mut hi1);
+                    let row = &mut out[cx * j..cx * (j + 1)];
+                    for (i, c) in row.iter_mut().enumerate() {
+                        let config = lo0[i]
+                            | lo0[i + 1] << 1
+                            | hi0[i] << 2
+                            | hi0[i + 1] << 3
+                            | lo1[i] << 4
+                            | lo1[i + 1] << 5
+                            | hi1[i] << 6
+                            | hi1[i + 1] << 7;
+                        *c = config;
                     }
+                    let base = cx * (j + cy * k);
+                    active.extend(
+                        row.iter()
+                            .enumerate()
+                            .filter(|(_, &c)| c != 0 && c != 255)
+                            .map(|(i, _)| base + i),
+                    );
+                    std::mem::swap(&mut lo0, &mut hi0);
+                    std::mem::swap(&mut lo1, &mut hi1);
                 }
                 active
             })

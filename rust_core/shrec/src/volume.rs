@@ -45,15 +45,45 @@ impl Volume {
 
     /// Smallest and largest scalar, or an error naming the first non-finite one.
     pub fn range(&self) -> Result<(f32, f32)> {
-        let mut lo = f32::INFINITY;
-        let mut hi = f32::NEG_INFINITY;
-        for (v, &s) in self.values.iter().enumerate() {
-            if !s.is_finite() {
-                let [i, j, k] = self.grid.vertex_coords(v);
-                return Err(Error::NonFiniteScalar { i, j, k, value: s });
-            }
-            lo = lo.min(s);
-            hi = hi.max(s);
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 16;
+        // Per chunk: (lo, hi, first non-finite index); min and max are exact,
+        // so the result does not depend on how the chunks are shared out.
+        let (lo, hi, bad) = self
+            .values
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+                let mut bad = None;
+                for (i, &s) in chunk.iter().enumerate() {
+                    if !s.is_finite() {
+                        bad = Some(c * CHUNK + i);
+                        break;
+                    }
+                    lo = lo.min(s);
+                    hi = hi.max(s);
+                }
+                (lo, hi, bad)
+            })
+            .reduce(
+                || (f32::INFINITY, f32::NEG_INFINITY, None),
+                |a, b| {
+                    let bad = match (a.2, b.2) {
+                        (Some(x), Some(y)) => Some(x.min(y)),
+                        (x, y) => x.or(y),
+                    };
+                    (a.0.min(b.0), a.1.max(b.1), bad)
+                },
+            );
+        if let Some(v) = bad {
+            let [i, j, k] = self.grid.vertex_coords(v);
+            return Err(Error::NonFiniteScalar {
+                i,
+                j,
+                k,
+                value: self.values[v],
+            });
         }
         Ok((lo, hi))
     }
