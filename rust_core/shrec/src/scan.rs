@@ -13,6 +13,11 @@ use rayon::prelude::*;
 pub struct CubeScan {
     pub configs: Vec<u8>,
     pub active: Vec<usize>,
+    /// Cubes per row along x: a cube's row is its id divided by this.
+    row_len: usize,
+    /// Where each row of cubes starts in `active` (one entry per row and one
+    /// past the end): a lookup searches a row's few active cubes, not all.
+    row_start: Vec<u32>,
 }
 
 impl CubeScan {
@@ -80,7 +85,27 @@ impl CubeScan {
             })
             .collect();
         let active = active_per_slab.concat();
-        Self { configs, active }
+        Self::from_parts(grid, configs, active)
+    }
+
+    /// A scan from its configuration bytes and sorted active cube ids.
+    pub fn from_parts(grid: &Grid, configs: Vec<u8>, active: Vec<usize>) -> Self {
+        let [cx, cy, cz] = grid.cube_dims();
+        let rows = cy * cz;
+        let row_len = cx.max(1);
+        let mut row_start = vec![0u32; rows + 1];
+        for &c in &active {
+            row_start[(c / row_len).min(rows - 1) + 1] += 1;
+        }
+        for r in 0..rows {
+            row_start[r + 1] += row_start[r];
+        }
+        Self {
+            configs,
+            active,
+            row_len,
+            row_start,
+        }
     }
 
     /// The active cubes among `c` and the 26 cubes sharing a grid vertex
@@ -109,7 +134,13 @@ impl CubeScan {
     /// Index of cube `cube` in the active list, if it is active.
     #[inline]
     pub fn active_index(&self, cube: usize) -> Option<usize> {
-        self.active.binary_search(&cube).ok()
+        let row = cube / self.row_len;
+        let (&lo, &hi) = (self.row_start.get(row)?, self.row_start.get(row + 1)?);
+        let (lo, hi) = (lo as usize, hi as usize);
+        self.active[lo..hi]
+            .binary_search(&cube)
+            .ok()
+            .map(|i| lo + i)
     }
 }
 

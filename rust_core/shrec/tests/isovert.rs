@@ -400,7 +400,7 @@ fn scan_of(grid: &Grid, cubes: &[[usize; 3]]) -> CubeScan {
     for &c in &active {
         configs[c] = 1;
     }
-    CubeScan { configs, active }
+    CubeScan::from_parts(grid, configs, active)
 }
 
 /// One hand-made isosurface vertex: cube, location, kind, line direction.

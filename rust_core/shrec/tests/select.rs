@@ -76,10 +76,11 @@ impl Input {
         let n = specs.len();
         specs.dedup_by_key(|(id, _)| *id);
         assert_eq!(n, specs.len(), "a cube is listed twice");
-        let scan = CubeScan {
-            configs: vec![0; grid.num_cubes()],
-            active: specs.iter().map(|(id, _)| *id).collect(),
-        };
+        let scan = CubeScan::from_parts(
+            &grid,
+            vec![0; grid.num_cubes()],
+            specs.iter().map(|(id, _)| *id).collect(),
+        );
         let isov = specs
             .iter()
             .map(|(_, s)| IsoVertex {

@@ -357,10 +357,7 @@ mod tests {
                 }
             })
             .collect();
-        let scan = CubeScan {
-            configs: vec![0; grid.num_cubes()],
-            active,
-        };
+        let scan = CubeScan::from_parts(&grid, vec![0; grid.num_cubes()], active);
         (grid, scan, isov)
     }
 

@@ -243,10 +243,7 @@ mod tests {
             .map(|c| grid.cube_index(c[0], c[1], c[2]))
             .collect();
         active.sort_unstable();
-        let scan = CubeScan {
-            configs: vec![0; grid.num_cubes()],
-            active,
-        };
+        let scan = CubeScan::from_parts(&grid, vec![0; grid.num_cubes()], active);
         let isov: Vec<IsoVertex> = (0..4).map(|_| vertex([0.0; 3])).collect();
         let mut e = Engine::new(&grid, &scan, &isov);
         let a = e.active_at([9, 9, 9]).unwrap();
