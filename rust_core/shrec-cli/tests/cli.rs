@@ -408,3 +408,53 @@ fn bench_scaling_fits_an_exponent() {
     assert!(err(&["bench"]).contains("give a volume (VOL.nrrd) or --scaling FAMILY"));
     assert!(err(&["bench", "--scaling", "cone", "--sizes", "4"]).contains("too few"));
 }
+
+#[test]
+fn the_same_ply_bytes_on_1_2_and_4_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "tc.nrrd");
+    let grad = p(dir.path(), "tc-grad.nrrd");
+    ok(&[
+        "gen",
+        "twocubes",
+        "--seed",
+        "5",
+        "--spacing",
+        "1",
+        "1",
+        "2.5",
+        "-o",
+        &vol,
+        "--grad-out",
+        &grad,
+    ]);
+    let ct = p(dir.path(), "flange-ct.nrrd");
+    ok(&[
+        "gen", "flange", "--seed", "2", "--ct", "--noise", "0.01", "-o", &ct,
+    ]);
+    let cases: [(&str, Vec<&str>); 4] = [
+        ("exact", vec![&vol, "--grad", &grad]),
+        ("reliable", vec![&vol]),
+        ("ct reliable", vec![&ct]),
+        (
+            "ct dc",
+            vec![&ct, "--method", "dc", "--gradients", "central"],
+        ),
+    ];
+    for (name, input) in cases {
+        let mut first: Option<Vec<u8>> = None;
+        for threads in ["1", "2", "4"] {
+            let mesh = p(dir.path(), &format!("out-{threads}.ply"));
+            let mut args = vec!["--threads", threads, "extract"];
+            args.extend(input.iter().copied());
+            args.extend(["-o", &mesh]);
+            ok(&args);
+            let bytes = std::fs::read(&mesh).unwrap();
+            assert!(bytes.len() > 10_000, "{name}: {} bytes", bytes.len());
+            match &first {
+                None => first = Some(bytes),
+                Some(b) => assert!(*b == bytes, "{name}: {threads} threads wrote other bytes"),
+            }
+        }
+    }
+}
