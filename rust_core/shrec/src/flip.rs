@@ -108,7 +108,8 @@ pub(crate) struct EdgeIndex {
 impl EdgeIndex {
     pub fn new(triangles: &[[u32; 3]]) -> Self {
         let mut half = HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
-        let mut count: HashMap<(u32, u32), u32> = HashMap::default();
+        let mut count: HashMap<(u32, u32), u32> =
+            HashMap::with_capacity_and_hasher(triangles.len() * 3 / 2 + 1, Default::default());
         for (t, tri) in triangles.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);

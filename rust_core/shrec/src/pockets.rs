@@ -158,46 +158,49 @@ pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
     // (vertex, triangle) pairs grouped by vertex: sparse, so a few local
     // triangles of a large mesh cost only their own size.
     let mut pairs: Vec<(u32, u32)> = triangles
-        .iter()
+        .par_iter()
         .enumerate()
-        .flat_map(|(i, t)| t.iter().map(move |&v| (v, i as u32)))
+        .flat_map_iter(|(i, t)| t.iter().map(move |&v| (v, i as u32)))
         .collect();
     pairs.par_sort_unstable();
-    let mut out = rustc_hash::FxHashSet::default();
-    for group in pairs.chunk_by(|x, y| x.0 == y.0) {
-        let v = group[0].0;
-        let ts: Vec<u32> = group.iter().map(|&(_, t)| t).collect();
-        if ts.len() < 2 {
-            continue;
-        }
-        // The other two corners of each triangle, as an edge of the link.
-        let link: Vec<(u32, u32)> = ts
-            .iter()
-            .map(|&t| {
-                let tri = triangles[t as usize];
-                let k = tri.iter().position(|&x| x == v).unwrap_or(0);
-                (tri[(k + 1) % 3], tri[(k + 2) % 3])
-            })
-            .collect();
-        let mut seen = vec![false; link.len()];
-        let mut stack = vec![0usize];
-        seen[0] = true;
-        let mut reached = 1;
-        while let Some(i) = stack.pop() {
-            let (a, b) = link[i];
-            for (j, &(c, d)) in link.iter().enumerate() {
-                if !seen[j] && (c == a || c == b || d == a || d == b) {
-                    seen[j] = true;
-                    reached += 1;
-                    stack.push(j);
+    let groups: Vec<&[(u32, u32)]> = pairs
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|g| g.len() >= 2)
+        .collect();
+    groups
+        .par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(link, seen, stack): &mut (Vec<(u32, u32)>, Vec<bool>, Vec<usize>), group| {
+                let v = group[0].0;
+                // The other two corners of each triangle, as an edge of the link.
+                link.clear();
+                link.extend(group.iter().map(|&(_, t)| {
+                    let tri = triangles[t as usize];
+                    let k = tri.iter().position(|&x| x == v).unwrap_or(0);
+                    (tri[(k + 1) % 3], tri[(k + 2) % 3])
+                }));
+                seen.clear();
+                seen.resize(link.len(), false);
+                stack.clear();
+                stack.push(0usize);
+                seen[0] = true;
+                let mut reached = 1;
+                while let Some(i) = stack.pop() {
+                    let (a, b) = link[i];
+                    for (j, &(c, d)) in link.iter().enumerate() {
+                        if !seen[j] && (c == a || c == b || d == a || d == b) {
+                            seen[j] = true;
+                            reached += 1;
+                            stack.push(j);
+                        }
+                    }
                 }
-            }
-        }
-        if reached != link.len() {
-            out.insert(v);
-        }
-    }
-    out
+                (reached != link.len()).then_some(v)
+            },
+        )
+        .flatten()
+        .collect()
 }
 
 #[cfg(test)]
