@@ -154,12 +154,32 @@ impl GradientMethod {
         }
     }
 
+    /// Gradients at every vertex (for `shrec grad`).
     fn compute(self, volume: &shrec::Volume) -> shrec::Gradients {
         match self {
             Self::Central => shrec::gradient::central_differences(volume),
             Self::Reliable => shrec::gradient::reliable_gradients(
                 volume,
                 &shrec::gradient::ReliableParams::default(),
+            ),
+        }
+    }
+
+    /// Gradients where an extraction at `isovalue` with a `neighbourhood`^3
+    /// subgrid reads them: reliable ones only near the surface.
+    pub fn compute_for_extraction(
+        self,
+        volume: &shrec::Volume,
+        isovalue: f64,
+        neighbourhood: usize,
+    ) -> shrec::Gradients {
+        match self {
+            Self::Central => shrec::gradient::central_differences(volume),
+            Self::Reliable => shrec::gradient::reliable_gradients_for_extraction(
+                volume,
+                &shrec::gradient::ReliableParams::default(),
+                isovalue,
+                neighbourhood,
             ),
         }
     }
@@ -188,14 +208,14 @@ pub fn grad(a: GradArgs) -> CmdResult {
     let opts = write_options(a.gzip, Vec::new());
     write_gradient_volume(&a.output, file.volume.grid(), &g, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
-    let missing = (0..g.values().len())
+    let missing = (0..g.len())
         .filter(|&v| g.get(v).is_none())
         .count();
     println!(
         "{} gradients: {} of {} vertices missing, {:.3} s -> {}",
         a.method.name(),
         missing,
-        g.values().len(),
+        g.len(),
         seconds,
         a.output.display()
     );
@@ -327,7 +347,8 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         }
         None if a.method.needs_gradients() => {
             let t = Instant::now();
-            let g = a.gradients.compute(&file.volume);
+            let k = a.neighbourhood.unwrap_or(DEFAULT_COMPUTED_NEIGHBOURHOOD);
+            let g = a.gradients.compute_for_extraction(&file.volume, iso, k);
             println!(
                 "{} gradients from the scalars: {:.3} s",
                 a.gradients.name(),

@@ -65,9 +65,8 @@ fn fnv1a(bytes: impl Iterator<Item = u8>) -> u64 {
 
 fn volume_hash(g: &shrec_eval::families::Generated) -> u64 {
     let v = g.volume.values().iter().flat_map(|x| x.to_le_bytes());
-    let gr = g
-        .gradients
-        .values()
+    let grads = g.gradients.values();
+    let gr = grads
         .iter()
         .flat_map(|x| x.iter().flat_map(|c| c.to_le_bytes()).collect::<Vec<_>>());
     fnv1a(v.chain(gr))

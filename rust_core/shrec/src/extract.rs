@@ -289,10 +289,10 @@ fn extract_inner(
         return Err(Error::NonFiniteIsovalue { value: iso });
     }
     if let Some(g) = gradients {
-        if g.values().len() != volume.grid().num_vertices() {
+        if g.len() != volume.grid().num_vertices() {
             return Err(Error::WrongLength {
                 what: "gradient array",
-                got: g.values().len(),
+                got: g.len(),
                 expected: volume.grid().num_vertices(),
             });
         }

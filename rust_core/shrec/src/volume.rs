@@ -89,10 +89,42 @@ impl Volume {
     }
 }
 
-/// One gradient per grid vertex, x fastest. Zero (or tiny) vectors mean "missing".
+/// One gradient per grid vertex, x fastest. Zero (or tiny) vectors mean
+/// "missing".
+///
+/// Either dense (every vertex stored) or banded: stored only in the bricks
+/// of [`BRICK`]^3 vertices near the surface, every other vertex missing.
+/// Reliable gradients for an extraction are banded
+/// ([`crate::gradient::reliable_gradients_near`]): only the vertices within
+/// reach of an active cube are ever read, and a dense array of a 512^3 scan
+/// alone is 1.6 GB.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gradients {
-    values: Vec<[f32; 3]>,
+    dims: [usize; 3],
+    storage: Storage,
+}
+
+/// Side of the bricks of banded gradients, in vertices.
+pub const BRICK: usize = 4;
+pub(crate) const BRICK_VERTICES: usize = BRICK * BRICK * BRICK;
+const NO_BRICK: u32 = u32::MAX;
+
+#[derive(Debug, Clone, PartialEq)]
+enum Storage {
+    Dense(Vec<[f32; 3]>),
+    Banded {
+        /// Bricks per axis.
+        bricks: [usize; 3],
+        /// Per brick, its place in `values` (in bricks), or [`NO_BRICK`].
+        slot: Vec<u32>,
+        /// [`BRICK_VERTICES`] gradients per stored brick, x fastest within it.
+        values: Vec<[f32; 3]>,
+    },
+}
+
+/// The bricks of banded gradients on a grid of `dims` vertices, per axis.
+pub(crate) fn brick_dims(dims: [usize; 3]) -> [usize; 3] {
+    dims.map(|n| n.div_ceil(BRICK))
 }
 
 impl Gradients {
@@ -104,18 +136,89 @@ impl Gradients {
                 expected: grid.num_vertices(),
             });
         }
-        Ok(Self { values })
+        Ok(Self {
+            dims: grid.dims(),
+            storage: Storage::Dense(values),
+        })
     }
 
-    pub fn values(&self) -> &[[f32; 3]] {
-        &self.values
+    /// Banded gradients: `present` lists the stored bricks (ids x fastest
+    /// over [`brick_dims`], increasing) and `values` holds
+    /// [`BRICK_VERTICES`] gradients for each, vertex (i, j, k) of brick
+    /// (bx, by, bz) at offset (i - BRICK bx) + BRICK ((j - BRICK by) + BRICK
+    /// (k - BRICK bz)); places past the grid's end are ignored.
+    pub(crate) fn banded(grid: &Grid, present: &[usize], values: Vec<[f32; 3]>) -> Self {
+        let bricks = brick_dims(grid.dims());
+        let mut slot = vec![NO_BRICK; bricks[0] * bricks[1] * bricks[2]];
+        for (s, &b) in present.iter().enumerate() {
+            slot[b] = s as u32;
+        }
+        debug_assert_eq!(values.len(), present.len() * BRICK_VERTICES);
+        Self {
+            dims: grid.dims(),
+            storage: Storage::Banded {
+                bricks,
+                slot,
+                values,
+            },
+        }
+    }
+
+    /// Number of grid vertices covered (stored or not).
+    pub fn len(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether only the bricks near the surface are stored.
+    pub fn is_banded(&self) -> bool {
+        matches!(self.storage, Storage::Banded { .. })
+    }
+
+    /// One vector per grid vertex, x fastest: borrowed when dense; for banded
+    /// gradients a dense copy with zero vectors outside the band.
+    pub fn values(&self) -> std::borrow::Cow<'_, [[f32; 3]]> {
+        match &self.storage {
+            Storage::Dense(v) => std::borrow::Cow::Borrowed(v),
+            Storage::Banded { .. } => {
+                std::borrow::Cow::Owned((0..self.len()).map(|v| self.raw(v)).collect())
+            }
+        }
+    }
+
+    /// The stored vector at vertex `v` (zero outside the band).
+    #[inline]
+    fn raw(&self, v: usize) -> [f32; 3] {
+        match &self.storage {
+            Storage::Dense(values) => values[v],
+            Storage::Banded {
+                bricks,
+                slot,
+                values,
+            } => {
+                let [nx, ny, _] = self.dims;
+                let (i, r) = (v % nx, v / nx);
+                let (j, k) = (r % ny, r / ny);
+                let b = i / BRICK + bricks[0] * (j / BRICK + bricks[1] * (k / BRICK));
+                match slot.get(b) {
+                    Some(&s) if s != NO_BRICK => {
+                        let local = i % BRICK + BRICK * (j % BRICK + BRICK * (k % BRICK));
+                        values[s as usize * BRICK_VERTICES + local]
+                    }
+                    _ => [0.0; 3],
+                }
+            }
+        }
     }
 
     /// The gradient at vertex `v`, or `None` when it is missing (including
     /// non-finite vectors, which carry no direction).
     #[inline]
     pub fn get(&self, v: usize) -> Option<[f32; 3]> {
-        let g = self.values[v];
+        let g = self.raw(v);
         let m2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
         if m2.is_finite() && m2 > MISSING_GRADIENT_MAGNITUDE * MISSING_GRADIENT_MAGNITUDE {
             Some(g)

@@ -4,7 +4,10 @@
 //! edges, on the grid boundary and on degenerate input, and determinism
 //! across rayon thread counts.
 
-use shrec::gradient::{central_differences, reliable_gradients, ReliabilityTest, ReliableParams};
+use shrec::gradient::{
+    central_differences, reliable_gradients, reliable_gradients_near, ReliabilityTest,
+    ReliableParams,
+};
 use shrec::{Gradients, Grid, Volume};
 
 fn sample(grid: Grid, f: impl Fn([f64; 3]) -> f64) -> Volume {
@@ -679,5 +682,55 @@ fn a_smooth_turning_point_keeps_its_difference() {
         if (2..=6).contains(&i) && k == 3 {
             assert_eq!(one_sided[v], [0.5, 0.0, 0.0], "at {i} {j} {k}");
         }
+    }
+}
+
+/// Vertex `v` lies within `reach` vertices of an active cube (cube c reaching
+/// c - reach to c + 1 + reach per axis).
+fn near_active(grid: &Grid, active: &[[usize; 3]], v: usize, reach: usize) -> bool {
+    let p = grid.vertex_coords(v);
+    active
+        .iter()
+        .any(|c| (0..3).all(|a| p[a] + reach >= c[a] && p[a] <= c[a] + 1 + reach))
+}
+
+#[test]
+fn banded_reliable_gradients_are_the_dense_ones_near_the_surface() {
+    let volume = busy_field();
+    let grid = *volume.grid();
+    for iso in [0.0, 0.8] {
+        let scan = shrec::scan::CubeScan::new(&volume, iso);
+        let active: Vec<[usize; 3]> = scan.active.iter().map(|&c| grid.cube_coords(c)).collect();
+        assert!(!active.is_empty());
+        for params in [ReliableParams::default(), neighbours_central()] {
+            let dense = reliable_gradients(&volume, &params);
+            for reach in [1, 4] {
+                let banded = reliable_gradients_near(&volume, &params, &scan.active, reach);
+                assert!(banded.is_banded());
+                assert_eq!(banded.len(), dense.len());
+                let (mut near, mut kept) = (0, 0);
+                for v in 0..grid.num_vertices() {
+                    if near_active(&grid, &active, v, reach) {
+                        near += 1;
+                        let (a, b) = (banded.get(v), dense.get(v));
+                        assert_eq!(
+                            a.map(|g| g.map(f32::to_bits)),
+                            b.map(|g| g.map(f32::to_bits)),
+                            "iso {iso}, reach {reach}, vertex {:?}",
+                            grid.vertex_coords(v)
+                        );
+                        kept += usize::from(a.is_some());
+                    }
+                }
+                // Both outcomes occur near the surface, and the band is a
+                // part of the grid, not all of it.
+                assert!(kept > 0 && kept < near, "{kept} of {near}");
+                assert!(near < grid.num_vertices(), "{near}");
+            }
+        }
+        // The curvature test reaches further: it stays dense.
+        let c = reliable_gradients_near(&volume, &curvature(), &scan.active, 4);
+        assert!(!c.is_banded());
+        assert_eq!(bits(&c), bits(&reliable_gradients(&volume, &curvature())));
     }
 }

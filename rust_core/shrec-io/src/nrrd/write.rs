@@ -52,7 +52,8 @@ pub fn write_gradient_volume(
         "gradient data",
     )?;
     let header = header_text(ScalarType::Float, grid, true, opts, None)?;
-    let flat = gradients.values().as_flattened();
+    let values = gradients.values();
+    let flat = values.as_flattened();
     write_file(path, &header, opts.encoding, Samples::Float(flat))
 }
 

@@ -81,7 +81,9 @@
 //! buffer), so the bytes do not depend on the number of rayon threads.
 
 use crate::grid::Grid;
-use crate::volume::{Gradients, Volume, MISSING_GRADIENT_MAGNITUDE};
+use crate::volume::{
+    brick_dims, Gradients, Volume, BRICK, BRICK_VERTICES, MISSING_GRADIENT_MAGNITUDE,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -248,6 +250,174 @@ pub fn reliable_gradients(volume: &Volume, params: &ReliableParams) -> Gradients
     Gradients::new(grid, values).expect("one gradient per grid vertex")
 }
 
+/// The neighbour test's cosines: one neighbour, and both neighbours per
+/// axis. The normal of a curved face turns in proportion to the distance: a
+/// step along a coarse axis may turn it by that many times more.
+fn neighbour_cosines(grid: &Grid, params: &ReliableParams) -> (f32, [f32; 3]) {
+    let sp = grid.spacing();
+    let fine = sp[0].min(sp[1]).min(sp[2]);
+    let cos_one = params.neighbour_angle_deg.to_radians().cos() as f32;
+    let cos_both: [f32; 3] = std::array::from_fn(|a| {
+        let angle = params.neighbour_angle_deg * sp[a] / fine;
+        angle.min(MAX_NEIGHBOUR_ANGLE_DEG).to_radians().cos() as f32
+    });
+    (cos_one, cos_both)
+}
+
+/// [`reliable_gradients`] where an extraction reads them: the same vectors,
+/// bit for bit, at every vertex within `reach` vertices of an active cube
+/// (cube c reaching vertices c - reach to c + 1 + reach per axis), stored in
+/// bricks of [`BRICK`]^3 vertices; every other vertex is missing.
+///
+/// Each vertex's gradient depends only on the scalars within three vertices
+/// of it (its and its neighbours' central and kink-free differences), so a
+/// brick is computed from its own neighbourhood: work and memory follow the
+/// surface, not the volume. With [`ReliabilityTest::Curvature`], whose
+/// passes reach further, this is the dense [`reliable_gradients`].
+pub fn reliable_gradients_near(
+    volume: &Volume,
+    params: &ReliableParams,
+    active: &[usize],
+    reach: usize,
+) -> Gradients {
+    if params.test != ReliabilityTest::Neighbours {
+        return reliable_gradients(volume, params);
+    }
+    let grid = volume.grid();
+    let dims = grid.dims();
+    let bricks = brick_dims(dims);
+    let mut marked = vec![false; bricks[0] * bricks[1] * bricks[2]];
+    for &cube in active {
+        let c = grid.cube_coords(cube);
+        let lo: [usize; 3] = std::array::from_fn(|a| c[a].saturating_sub(reach) / BRICK);
+        let hi: [usize; 3] = std::array::from_fn(|a| (c[a] + 1 + reach).min(dims[a] - 1) / BRICK);
+        for bz in lo[2]..=hi[2] {
+            for by in lo[1]..=hi[1] {
+                let row = bricks[0] * (by + bricks[1] * bz);
+                marked[row + lo[0]..=row + hi[0]].fill(true);
+            }
+        }
+    }
+    let present: Vec<usize> = (0..marked.len()).filter(|&b| marked[b]).collect();
+    let mut values = vec![MISSING; present.len() * BRICK_VERTICES];
+    let (cos_one, cos_both) = neighbour_cosines(grid, params);
+    values
+        .par_chunks_mut(BRICK_VERTICES)
+        .zip(present.par_iter())
+        .for_each_init(
+            || (Vec::new(), Vec::new()),
+            |(central, one_sided), (out, &b)| {
+                let o = [
+                    b % bricks[0],
+                    (b / bricks[0]) % bricks[1],
+                    b / (bricks[0] * bricks[1]),
+                ]
+                .map(|x| x * BRICK);
+                reliable_brick(
+                    volume, params, o, cos_one, cos_both, central, one_sided, out,
+                );
+            },
+        );
+    Gradients::banded(grid, &present, values)
+}
+
+/// Reliable gradients for extracting the isosurface at `isovalue` with a
+/// `neighbourhood`^3 gradient subgrid (section 9): [`reliable_gradients_near`]
+/// the active cubes, one vertex further than the subgrid reaches.
+pub fn reliable_gradients_for_extraction(
+    volume: &Volume,
+    params: &ReliableParams,
+    isovalue: f64,
+    neighbourhood: usize,
+) -> Gradients {
+    let scan = crate::scan::CubeScan::new(volume, isovalue);
+    let reach = neighbourhood.saturating_sub(1) / 2 + 1;
+    reliable_gradients_near(volume, params, &scan.active, reach)
+}
+
+/// One brick of [`reliable_gradients_near`], from origin vertex `o`: the
+/// differences of the brick and one vertex around it, then the dense
+/// path's decision at each vertex of the brick.
+#[allow(clippy::too_many_arguments)]
+fn reliable_brick(
+    volume: &Volume,
+    params: &ReliableParams,
+    o: [usize; 3],
+    cos_one: f32,
+    cos_both: [f32; 3],
+    central: &mut Vec<[f32; 3]>,
+    one_sided: &mut Vec<[f32; 3]>,
+    out: &mut [[f32; 3]],
+) {
+    let grid = volume.grid();
+    let dims = grid.dims();
+    let strides = grid.vertex_strides();
+    let spacing = grid.spacing();
+    let f = volume.values();
+    let lo: [usize; 3] = o.map(|x| x.saturating_sub(1));
+    let hi: [usize; 3] = std::array::from_fn(|a| (o[a] + BRICK).min(dims[a] - 1));
+    let n: [usize; 3] = std::array::from_fn(|a| hi[a] + 1 - lo[a]);
+    let local = |p: [usize; 3]| (p[0] - lo[0]) + n[0] * ((p[1] - lo[1]) + n[1] * (p[2] - lo[2]));
+    central.clear();
+    one_sided.clear();
+    for z in lo[2]..=hi[2] {
+        for y in lo[1]..=hi[1] {
+            for x in lo[0]..=hi[0] {
+                let (c, v) = ([x, y, z], grid.vertex_index(x, y, z));
+                central.push(central_at(f, dims, strides, spacing, v, c));
+                one_sided.push(kink_free_at(f, dims, strides, spacing, v, c));
+            }
+        }
+    }
+    let confirmed = |values: &[[f32; 3]], p: [usize; 3]| {
+        let nv = unit_or_missing(values[local(p)]);
+        if !is_present(nv) {
+            return false;
+        }
+        let m: [[f32; 3]; 6] = std::array::from_fn(|dir| {
+            let mut q = p;
+            q[dir / 2] = if dir % 2 == 0 {
+                q[dir / 2] - 1
+            } else {
+                q[dir / 2] + 1
+            };
+            unit_or_missing(values[local(q)])
+        });
+        neighbours_confirm(nv, &m, cos_one, cos_both)
+    };
+    for dz in 0..BRICK {
+        for dy in 0..BRICK {
+            for dx in 0..BRICK {
+                let p = [o[0] + dx, o[1] + dy, o[2] + dz];
+                if p[0] >= dims[0] || p[1] >= dims[1] || p[2] >= dims[2] {
+                    continue;
+                }
+                // Grid-boundary vertices are never trusted (dense path).
+                if grid.is_boundary_vertex(p[0], p[1], p[2]) {
+                    continue;
+                }
+                let g = central[local(p)];
+                let keep = confirmed(central, p);
+                let result = if params.one_sided_at_kinks {
+                    let os = one_sided[local(p)];
+                    if confirmed(one_sided, p) {
+                        os
+                    } else if os == MISSING || !keep {
+                        MISSING
+                    } else {
+                        g
+                    }
+                } else if keep {
+                    g
+                } else {
+                    MISSING
+                };
+                out[dx + BRICK * (dy + BRICK * dz)] = result;
+            }
+        }
+    }
+}
+
 /// Which vertices' differences `values` pass the test of `params`.
 fn accepted(grid: &Grid, values: &[[f32; 3]], params: &ReliableParams) -> Vec<bool> {
     let n = grid.num_vertices();
@@ -258,15 +428,7 @@ fn accepted(grid: &Grid, values: &[[f32; 3]], params: &ReliableParams) -> Vec<bo
     let tests = DirectionTests::new(grid, &unit, params);
     let mut first = vec![false; n];
     if params.test == ReliabilityTest::Neighbours {
-        // The normal of a curved face turns in proportion to the distance:
-        // a step along a coarse axis may turn it by that many times more.
-        let sp = grid.spacing();
-        let fine = sp[0].min(sp[1]).min(sp[2]);
-        let cos_one = params.neighbour_angle_deg.to_radians().cos() as f32;
-        let cos_both: [f32; 3] = std::array::from_fn(|a| {
-            let angle = params.neighbour_angle_deg * sp[a] / fine;
-            angle.min(MAX_NEIGHBOUR_ANGLE_DEG).to_radians().cos() as f32
-        });
+        let (cos_one, cos_both) = neighbour_cosines(grid, params);
         fill_by_slabs(grid, &mut first, |v, c| {
             tests.neighbours_agree(v, c, cos_one, cos_both)
         });
@@ -300,9 +462,22 @@ fn difference_values(volume: &Volume) -> Vec<[f32; 3]> {
     let scalars = volume.values();
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
-        std::array::from_fn(|a| axis_difference(scalars, v, c[a], dims[a], strides[a], spacing[a]))
+        central_at(scalars, dims, strides, spacing, v, c)
     });
     values
+}
+
+/// The central difference of vertex `v` at `c` ([`central_differences`]).
+#[inline]
+fn central_at(
+    scalars: &[f32],
+    dims: [usize; 3],
+    strides: [usize; 3],
+    spacing: [f64; 3],
+    v: usize,
+    c: [usize; 3],
+) -> [f32; 3] {
+    std::array::from_fn(|a| axis_difference(scalars, v, c[a], dims[a], strides[a], spacing[a]))
 }
 
 /// A kink along an axis: the two one-sided differences at v differ by more
@@ -363,53 +538,65 @@ pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
     let f = volume.values();
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
-        // The gentler slope beside the steepest turning point between two
-        // kinks; the central gradient it is compared with is computed only
-        // when there is one.
-        let mut turn_slope: f64 = 0.0;
-        let g = std::array::from_fn(|a| {
-            let (n, s, h) = (dims[a], strides[a], spacing[a]);
-            if c[a] < 2 || c[a] + 2 >= n {
-                return axis_difference(f, v, c[a], n, s, h);
-            }
-            let at = |i: usize| f64::from(f[i]);
-            let (m2, m1, p0, p1, p2) = (at(v - 2 * s), at(v - s), at(v), at(v + s), at(v + 2 * s));
-            let (b2, b, d, d2) = (m1 - m2, p0 - m1, p1 - p0, p2 - p1);
-            let jump = (d - b).abs();
-            let one_sided = if jump > KINK_JUMP * b.abs().max(d.abs()) {
-                let (bend_b, bend_d) = ((b - b2).abs(), (d2 - d).abs());
-                let straight = KINK_STRAIGHT_SIDE * jump;
-                match (bend_b <= straight, bend_d <= straight) {
-                    (true, false) => Some(b),
-                    (false, true) => Some(d),
-                    (true, true) if bend_b < bend_d => Some(b),
-                    (true, true) => Some(d),
-                    _ => {
-                        let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
-                        if b * d < 0.0 && bends {
-                            turn_slope = turn_slope.max(b.abs().min(d.abs()) / h);
-                        }
-                        None
-                    }
-                }
-            } else {
-                None
-            };
-            (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
-        });
-        let blended = turn_slope > 0.0 && {
-            let central: [f32; 3] = std::array::from_fn(|a| {
-                axis_difference(f, v, c[a], dims[a], strides[a], spacing[a])
-            });
-            turn_slope > EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt()
-        };
-        if blended {
-            MISSING
-        } else {
-            g
-        }
+        kink_free_at(f, dims, strides, spacing, v, c)
     });
     values
+}
+
+/// The kink-free difference of vertex `v` at `c` ([`kink_free_differences`]).
+#[inline]
+fn kink_free_at(
+    f: &[f32],
+    dims: [usize; 3],
+    strides: [usize; 3],
+    spacing: [f64; 3],
+    v: usize,
+    c: [usize; 3],
+) -> [f32; 3] {
+    // The gentler slope beside the steepest turning point between two
+    // kinks; the central gradient it is compared with is computed only
+    // when there is one.
+    let mut turn_slope: f64 = 0.0;
+    let g = std::array::from_fn(|a| {
+        let (n, s, h) = (dims[a], strides[a], spacing[a]);
+        if c[a] < 2 || c[a] + 2 >= n {
+            return axis_difference(f, v, c[a], n, s, h);
+        }
+        let at = |i: usize| f64::from(f[i]);
+        let (m2, m1, p0, p1, p2) = (at(v - 2 * s), at(v - s), at(v), at(v + s), at(v + 2 * s));
+        let (b2, b, d, d2) = (m1 - m2, p0 - m1, p1 - p0, p2 - p1);
+        let jump = (d - b).abs();
+        let one_sided = if jump > KINK_JUMP * b.abs().max(d.abs()) {
+            let (bend_b, bend_d) = ((b - b2).abs(), (d2 - d).abs());
+            let straight = KINK_STRAIGHT_SIDE * jump;
+            match (bend_b <= straight, bend_d <= straight) {
+                (true, false) => Some(b),
+                (false, true) => Some(d),
+                (true, true) if bend_b < bend_d => Some(b),
+                (true, true) => Some(d),
+                _ => {
+                    let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
+                    if b * d < 0.0 && bends {
+                        turn_slope = turn_slope.max(b.abs().min(d.abs()) / h);
+                    }
+                    None
+                }
+            }
+        } else {
+            None
+        };
+        (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
+    });
+    let blended = turn_slope > 0.0 && {
+        let central: [f32; 3] =
+            std::array::from_fn(|a| axis_difference(f, v, c[a], dims[a], strides[a], spacing[a]));
+        turn_slope > EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt()
+    };
+    if blended {
+        MISSING
+    } else {
+        g
+    }
 }
 
 /// Writes `f(vertex id, [i, j, k])` for every vertex, one z-slab per rayon
@@ -487,6 +674,24 @@ fn step(v: usize, offset: isize, m: isize) -> usize {
 
 /// The direction tests of the notes over a buffer of unit world gradients
 /// (missing ones are zero vectors).
+/// The neighbour test at an interior vertex with unit gradient `n` (present)
+/// and its six neighbours' unit gradients `m` (order -x, +x, -y, +y, -z,
+/// +z): along every axis one neighbour within the one-neighbour angle, or
+/// both within that axis's angle.
+#[inline]
+fn neighbours_confirm(n: [f32; 3], m: &[[f32; 3]; 6], cos_one: f32, cos_both: [f32; 3]) -> bool {
+    (0..3).all(|axis| {
+        let cos = [2 * axis, 2 * axis + 1].map(|dir| {
+            if is_present(m[dir]) {
+                dot(n, m[dir])
+            } else {
+                -1.0
+            }
+        });
+        cos[0].max(cos[1]) >= cos_one || cos[0].min(cos[1]) >= cos_both[axis]
+    })
+}
+
 struct DirectionTests<'a> {
     grid: &'a Grid,
     unit: &'a [[f32; 3]],
@@ -605,17 +810,8 @@ impl<'a> DirectionTests<'a> {
         if self.grid.is_boundary_vertex(c[0], c[1], c[2]) || !is_present(n) {
             return false;
         }
-        (0..3).all(|axis| {
-            let cos = [2 * axis, 2 * axis + 1].map(|dir| {
-                let m = self.unit[step(v, self.offsets[dir], 1)];
-                if is_present(m) {
-                    dot(n, m)
-                } else {
-                    -1.0
-                }
-            });
-            cos[0].max(cos[1]) >= cos_one || cos[0].min(cos[1]) >= cos_both[axis]
-        })
+        let m = self.offsets.map(|o| self.unit[step(v, o, 1)]);
+        neighbours_confirm(n, &m, cos_one, cos_both)
     }
 
     /// The extension pass at a vertex the first pass rejected, judged only on

@@ -155,10 +155,10 @@ impl<'a> GradientSelector<'a> {
         k: usize,
     ) -> Result<Self> {
         check_neighbourhood(k)?;
-        if gradients.values().len() != volume.grid().num_vertices() {
+        if gradients.len() != volume.grid().num_vertices() {
             return Err(Error::WrongLength {
                 what: "gradient array",
-                got: gradients.values().len(),
+                got: gradients.len(),
                 expected: volume.grid().num_vertices(),
             });
         }
