@@ -8,7 +8,9 @@
 use crate::commands::{read_volume, recorded_isovalue, CmdResult};
 use clap::Args;
 use serde::{Deserialize, Serialize};
-use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
+use shrec::gradient::{
+    central_differences, reliable_gradients, reliable_gradients_for_extraction, ReliableParams,
+};
 use shrec::{Gradients, Method, NoProgress, Params, Volume};
 use shrec_eval::families::{generate, Family};
 use shrec_eval::suite::DEFAULT_COMPUTED_NEIGHBOURHOOD;
@@ -314,7 +316,17 @@ pub fn bench(a: BenchArgs) -> CmdResult {
         volume.grid().dims()
     );
 
+    // What an extraction computes (near the surface), and every vertex's
+    // (what `shrec grad` writes).
     let (reliable_s, _, reliable) = timed(runs, || {
+        Ok(reliable_gradients_for_extraction(
+            volume,
+            &ReliableParams::default(),
+            iso,
+            a.neighbourhood,
+        ))
+    })?;
+    let (dense_s, _, _) = timed(runs, || {
         Ok(reliable_gradients(volume, &ReliableParams::default()))
     })?;
     let (central_s, _, _) = timed(runs, || Ok(central_differences(volume)))?;
@@ -322,6 +334,11 @@ pub fn bench(a: BenchArgs) -> CmdResult {
         GradientTime {
             method: "reliable".into(),
             median_seconds: reliable_s,
+            runs,
+        },
+        GradientTime {
+            method: "reliable-every-vertex".into(),
+            median_seconds: dense_s,
             runs,
         },
         GradientTime {
@@ -372,7 +389,10 @@ pub fn bench(a: BenchArgs) -> CmdResult {
             gib(r.peak_rss_bytes)
         );
     }
-    println!("gradients from the scalars: reliable {reliable_s:.3} s, central {central_s:.3} s");
+    println!(
+        "gradients from the scalars: reliable {reliable_s:.3} s near the surface \
+         ({dense_s:.3} s at every vertex), central {central_s:.3} s"
+    );
     println!("active cubes: {active_cubes}");
     match (fe_s, fe_t) {
         (Some(s), Some(t)) => {

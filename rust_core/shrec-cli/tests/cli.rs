@@ -376,7 +376,8 @@ fn bench_times_every_method_on_the_extract_meshes() {
     }
     let times = r["gradient_times"].as_array().unwrap();
     assert_eq!(times[0]["method"], "reliable");
-    assert_eq!(times[1]["method"], "central");
+    assert_eq!(times[1]["method"], "reliable-every-vertex");
+    assert_eq!(times[2]["method"], "central");
 }
 
 #[test]

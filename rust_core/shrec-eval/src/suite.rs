@@ -7,7 +7,7 @@
 use crate::families::{generate, generate_ct, CtParams, Family, DEFAULT_IDEAL_RESOLUTION};
 use crate::metrics::{evaluate, EvalOptions, Report};
 use serde::{Deserialize, Serialize};
-use shrec::gradient::{central_differences, reliable_gradients, ReliableParams};
+use shrec::gradient::{central_differences, reliable_gradients_for_extraction, ReliableParams};
 use shrec::{extract, Gradients, Method, NoProgress, Params};
 use std::time::Instant;
 
@@ -312,7 +312,14 @@ fn run_data(
         let computed: Option<Gradients> = match g {
             GradientSource::Exact => None,
             GradientSource::Central(_) => Some(central_differences(data.volume)),
-            GradientSource::Reliable(_) => Some(reliable_gradients(data.volume, &config.reliable)),
+            // Only near the surface, as `shrec extract` computes them: the
+            // same vectors wherever the extraction reads one.
+            GradientSource::Reliable(k) => Some(reliable_gradients_for_extraction(
+                data.volume,
+                &config.reliable,
+                data.isovalue,
+                k,
+            )),
         };
         let gradient_seconds = if computed.is_some() {
             t.elapsed().as_secs_f64()
