@@ -142,12 +142,16 @@ impl Merger<'_> {
         if let Some(cells) = self.boundary.take() {
             return cells;
         }
+        use rayon::prelude::*;
         let offsets = r5_offsets();
-        self.selected_in_order()
-            .into_iter()
+        // Read-only over the selection: one task per selected cube, collected
+        // in visiting order.
+        let this = &*self;
+        this.selected_in_order()
+            .into_par_iter()
             .map(|c| {
-                let pc = self.coords(c);
-                let near = self.near_others(c);
+                let pc = this.coords(c);
+                let near = this.near_others(c);
                 let mut list = Vec::new();
                 if near.is_empty() {
                     return list;
@@ -165,7 +169,7 @@ impl Merger<'_> {
                     if regions.is_empty() {
                         continue;
                     }
-                    if let Some(cube) = self.cube_at(p) {
+                    if let Some(cube) = this.cube_at(p) {
                         list.push(BoundaryCell { cube, regions });
                     }
                 }

@@ -383,10 +383,12 @@ impl<'a> Merger<'a> {
                 }
             }
         }
+        use rayon::prelude::*;
+        let this = &*self;
         self.nbhd = rows
-            .iter()
+            .par_iter()
             .map(|&a| {
-                let p = self.coords(a);
+                let p = this.coords(a);
                 let mut cubes = [NONE; 27];
                 for (i, slot) in cubes.iter_mut().enumerate() {
                     let d = [
@@ -394,7 +396,7 @@ impl<'a> Merger<'a> {
                         ((i / 3) % 3) as i64 - 1,
                         (i / 9) as i64 - 1,
                     ];
-                    if let Some(x) = self.cube_at([p[0] + d[0], p[1] + d[1], p[2] + d[2]]) {
+                    if let Some(x) = this.cube_at([p[0] + d[0], p[1] + d[1], p[2] + d[2]]) {
                         *slot = x;
                     }
                 }
