@@ -208,9 +208,7 @@ pub fn grad(a: GradArgs) -> CmdResult {
     let opts = write_options(a.gzip, Vec::new());
     write_gradient_volume(&a.output, file.volume.grid(), &g, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
-    let missing = (0..g.len())
-        .filter(|&v| g.get(v).is_none())
-        .count();
+    let missing = (0..g.len()).filter(|&v| g.get(v).is_none()).count();
     println!(
         "{} gradients: {} of {} vertices missing, {:.3} s -> {}",
         a.method.name(),

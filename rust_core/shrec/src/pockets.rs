@@ -42,15 +42,54 @@ fn packed_edge_key(a: u32, b: u32) -> u64 {
 /// that the triangles of one edge are one run. A sort of a flat array
 /// instead of a map of lists: one allocation, and parallel.
 fn edge_triangles(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
-    let mut e: Vec<(u64, u32)> = triangles
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(i, t)| {
-            (0..3).map(move |k| (packed_edge_key(t[k], t[(k + 1) % 3]), i as u32))
-        })
-        .collect();
-    e.par_sort_unstable();
+    // Bucketed by the edge's smaller vertex (a counting sort), then each
+    // bucket's few entries sorted: the order of a full sort, in linear time.
+    let (start, mut e) = by_vertex(triangles, |t, tri, emit| {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            emit(a.min(b), (packed_edge_key(a, b), t));
+        }
+    });
+    let mut rest: &mut [(u64, u32)] = &mut e;
+    let mut buckets = Vec::with_capacity(start.len());
+    for w in start.windows(2) {
+        let (bucket, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
+        buckets.push(bucket);
+        rest = tail;
+    }
+    buckets.par_iter_mut().for_each(|b| b.sort_unstable());
     e
+}
+
+/// Items grouped by a vertex id: `emit(v, item)` for each triangle's items
+/// (`f(index, triangle, emit)`); returns the start of each vertex's items
+/// (one entry per vertex and one past the end) and the items, those of one
+/// vertex in triangle order.
+fn by_vertex<T: Copy + Default>(
+    triangles: &[[u32; 3]],
+    f: impl Fn(u32, [u32; 3], &mut dyn FnMut(u32, T)),
+) -> (Vec<u32>, Vec<T>) {
+    let n = triangles
+        .iter()
+        .flatten()
+        .max()
+        .map_or(0, |&m| m as usize + 1);
+    let mut start = vec![0u32; n + 1];
+    for (t, &tri) in triangles.iter().enumerate() {
+        f(t as u32, tri, &mut |v, _| start[v as usize + 1] += 1);
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut next = start.clone();
+    let mut items = vec![T::default(); start[n] as usize];
+    for (t, &tri) in triangles.iter().enumerate() {
+        f(t as u32, tri, &mut |v, item| {
+            items[next[v as usize] as usize] = item;
+            next[v as usize] += 1;
+        });
+    }
+    (start, items)
 }
 
 /// The triangles on the edge with packed key `key`.
@@ -155,27 +194,26 @@ fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -
 /// Vertices whose triangles form more than one fan (or an open fan and
 /// something else): the link of the vertex is not one cycle.
 pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
-    // (vertex, triangle) pairs grouped by vertex: sparse, so a few local
-    // triangles of a large mesh cost only their own size.
-    let mut pairs: Vec<(u32, u32)> = triangles
-        .par_iter()
+    // Triangles grouped by vertex, in triangle order.
+    let (start, tris) = by_vertex(triangles, |t, tri, emit| {
+        for v in tri {
+            emit(v, t);
+        }
+    });
+    let groups: Vec<(u32, &[u32])> = start
+        .windows(2)
         .enumerate()
-        .flat_map_iter(|(i, t)| t.iter().map(move |&v| (v, i as u32)))
-        .collect();
-    pairs.par_sort_unstable();
-    let groups: Vec<&[(u32, u32)]> = pairs
-        .chunk_by(|x, y| x.0 == y.0)
-        .filter(|g| g.len() >= 2)
+        .map(|(v, w)| (v as u32, &tris[w[0] as usize..w[1] as usize]))
+        .filter(|(_, g)| g.len() >= 2)
         .collect();
     groups
         .par_iter()
         .map_init(
             || (Vec::new(), Vec::new(), Vec::new()),
-            |(link, seen, stack): &mut (Vec<(u32, u32)>, Vec<bool>, Vec<usize>), group| {
-                let v = group[0].0;
+            |(link, seen, stack): &mut (Vec<(u32, u32)>, Vec<bool>, Vec<usize>), &(v, group)| {
                 // The other two corners of each triangle, as an edge of the link.
                 link.clear();
-                link.extend(group.iter().map(|&(_, t)| {
+                link.extend(group.iter().map(|&t| {
                     let tri = triangles[t as usize];
                     let k = tri.iter().position(|&x| x == v).unwrap_or(0);
                     (tri[(k + 1) % 3], tri[(k + 2) % 3])

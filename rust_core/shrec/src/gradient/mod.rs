@@ -4,9 +4,8 @@ pub mod estimate;
 pub mod select;
 
 pub use estimate::{
-    central_differences, reliable_gradients, reliable_gradients_for_extraction, reliable_gradients_near,
-    ReliabilityTest,
-    ReliableParams,
+    central_differences, reliable_gradients, reliable_gradients_for_extraction,
+    reliable_gradients_near, ReliabilityTest, ReliableParams,
 };
 pub use select::{
     check_neighbourhood, plane_at, GradientPlane, GradientSelector, EXACT_GRADIENT_NEIGHBOURHOOD,
