@@ -142,6 +142,10 @@ pub struct GradientSelector<'a> {
     marks: Vec<u8>,
     /// Flood fill work list of subgrid-local indices.
     stack: Vec<usize>,
+    /// The configuration byte of every cube at this isovalue, when known
+    /// ([`crate::scan::CubeScan::configs`]): the active edges of a cube are
+    /// then read from its byte instead of from eight scalars.
+    configs: Option<&'a [u8]>,
 }
 
 impl<'a> GradientSelector<'a> {
@@ -177,7 +181,18 @@ impl<'a> GradientSelector<'a> {
             candidates: Vec::with_capacity(subgrid_vertices.max(64)),
             marks: vec![UNSEEN; subgrid_vertices],
             stack: Vec::with_capacity(subgrid_vertices),
+            configs: None,
         })
+    }
+
+    /// Read active edges from the scan's configuration bytes, which must be
+    /// those of this volume at this isovalue (bit c set when corner c is at
+    /// or above it); ignored when their length is not the grid's cube count.
+    pub fn with_cube_configs(mut self, configs: &'a [u8]) -> Self {
+        if configs.len() == self.volume.grid().num_cubes() {
+            self.configs = Some(configs);
+        }
+        self
     }
 
     /// Choose which missing vertices the third test of section 9 fills
@@ -210,18 +225,29 @@ impl<'a> GradientSelector<'a> {
         let grid = self.volume.grid();
         let c = grid.cube_coords(cube);
         self.candidates.clear();
-        push_active_edge_endpoints(self.volume, self.isovalue, c, &mut self.candidates);
+        let (volume, isovalue, configs) = (self.volume, self.isovalue, self.configs);
+        let candidates = &mut self.candidates;
+        let mut push = |n: [usize; 3]| match configs {
+            Some(cfg) => push_active_edge_endpoints_of(
+                grid,
+                cfg[grid.cube_index(n[0], n[1], n[2])],
+                n,
+                candidates,
+            ),
+            None => push_active_edge_endpoints(volume, isovalue, n, candidates),
+        };
+        push(c);
         let cd = grid.cube_dims();
         for axis in 0..3 {
             if c[axis] > 0 {
                 let mut n = c;
                 n[axis] -= 1;
-                push_active_edge_endpoints(self.volume, self.isovalue, n, &mut self.candidates);
+                push(n);
             }
             if c[axis] + 1 < cd[axis] {
                 let mut n = c;
                 n[axis] += 1;
-                push_active_edge_endpoints(self.volume, self.isovalue, n, &mut self.candidates);
+                push(n);
             }
         }
         // A vertex shared by several active edges gives one plane, not several.
@@ -249,6 +275,7 @@ impl<'a> GradientSelector<'a> {
             candidates,
             marks,
             stack,
+            configs: _,
         } = self;
         let (volume, gradients, isovalue) = (*volume, *gradients, *isovalue);
         let grid = volume.grid();
@@ -426,6 +453,27 @@ pub fn plane_at(
         ],
         offset: f64::from(volume.values()[v]) - isovalue,
     })
+}
+
+/// [`push_active_edge_endpoints`] from the cube's configuration byte: the
+/// same vertices in the same order.
+fn push_active_edge_endpoints_of(grid: &Grid, config: u8, c: [usize; 3], out: &mut Vec<usize>) {
+    if config == 0 || config == 255 {
+        return;
+    }
+    let base = grid.vertex_index(c[0], c[1], c[2]);
+    let s = grid.vertex_strides();
+    let corner_vertex = |corner: usize| {
+        let o = corner_offset(corner);
+        base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2]
+    };
+    for e in 0..12 {
+        let (lo, hi) = edge_corners(e);
+        if (config >> lo) & 1 != (config >> hi) & 1 {
+            out.push(corner_vertex(lo));
+            out.push(corner_vertex(hi));
+        }
+    }
 }
 
 /// Append the endpoints of the active edges of cube `c` (grid coordinates of

@@ -38,7 +38,8 @@ pub fn dual_contouring_positions(
             || {
                 let selector =
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
-                        .ok();
+                        .ok()
+                        .map(|s| s.with_cube_configs(&scan.configs));
                 (selector, Vec::new())
             },
             |(selector, planes), a| {

@@ -40,7 +40,8 @@ pub fn compute_isovertices(
             || {
                 let selector =
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
-                        .ok();
+                        .ok()
+                        .map(|s| s.with_cube_configs(&scan.configs));
                 (selector, Vec::new())
             },
             |(selector, planes), &cube| {
