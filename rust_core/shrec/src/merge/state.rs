@@ -134,6 +134,13 @@ const BUCKET: i64 = 5;
 /// candidate, whose links test 2 reads, lie within 3 of it).
 const DEPENDENCY_RADIUS: i64 = 5;
 
+/// `last_run` of a step that never ran.
+const NEVER: u64 = u64::MAX;
+
+/// Number of [`Step`]s.
+const NUM_STEPS: usize = 9;
+const _: () = assert!(Step::NearLine as usize + 1 == NUM_STEPS);
+
 /// The pass steps, for remembering when each last ran for a selected cube.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(super) enum Step {
@@ -263,10 +270,15 @@ pub(super) struct Merger<'a> {
     cube_dims: Coords,
     /// Number of merges committed so far.
     clock: u64,
-    /// Per bucket of selected cubes: `clock` at the last merge into one of them.
-    bucket_clock: FxMap<Coords, u64>,
-    /// Per (selected cube, step): `clock` when the step last started for it.
-    last_run: FxMap<(u32, Step), u64>,
+    /// Per bucket of selected cubes: `clock` at the last merge into one of
+    /// them (0: none yet), dense over the buckets with one to spare on each
+    /// side, since a dependency box may start at bucket -1 ([`Self::bucket_slot`]).
+    bucket_clock: Vec<u64>,
+    /// Buckets per axis of `bucket_clock`.
+    bucket_dims: [i64; 3],
+    /// Per (active cube, step), `clock` when the step last started for it,
+    /// or [`NEVER`].
+    last_run: Vec<u64>,
     /// Skip steps whose inputs did not change (off only to test that skipping
     /// changes nothing).
     pub skip_unchanged: bool,
@@ -327,14 +339,21 @@ impl<'a> Merger<'a> {
             one_d: Vec::new(),
             cube_dims: [cd[0] as i64, cd[1] as i64, cd[2] as i64],
             clock: 0,
-            bucket_clock: FxMap::default(),
-            last_run: FxMap::default(),
+            bucket_clock: Vec::new(),
+            bucket_dims: [0; 3],
+            last_run: vec![NEVER; n * NUM_STEPS],
             skip_unchanged: true,
             boundary: None,
             nbhd_row: vec![NONE; n],
             nbhd: Vec::new(),
         };
-        let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
+        // Buckets reach from -1 (a dependency box below cube 0) to the one
+        // holding the last cube plus the dependency radius.
+        m.bucket_dims = m
+            .cube_dims
+            .map(|d| (d - 1 + DEPENDENCY_RADIUS).max(0).div_euclid(BUCKET) + 3);
+        m.bucket_clock = vec![0; m.bucket_dims.iter().product::<i64>() as usize];
+                let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
         let listed = input.selection.order.iter().map(|&c| c as usize);
         let mut seen = vec![false; n];
         for c in listed.chain(0..n) {
@@ -455,7 +474,7 @@ impl<'a> Merger<'a> {
     /// again (what it tries changed, not only what it reads).
     pub fn start_per_vertex(&mut self) {
         self.per_vertex = true;
-        self.last_run.clear();
+        self.last_run.fill(NEVER);
     }
 
     /// What merges as one: all free vertices of `a` together, or each on its
@@ -486,7 +505,15 @@ impl<'a> Merger<'a> {
         self.add_links(v);
         self.clock += 1;
         let bucket = self.coords(c).map(|x| x.div_euclid(BUCKET));
-        self.bucket_clock.insert(bucket, self.clock);
+        let slot = self.bucket_slot(bucket);
+        self.bucket_clock[slot] = self.clock;
+    }
+
+    /// Index of bucket `b` in `bucket_clock`.
+    #[inline]
+    fn bucket_slot(&self, b: Coords) -> usize {
+        let d = self.bucket_dims;
+        ((b[0] + 1) + d[0] * ((b[1] + 1) + d[1] * (b[2] + 1))) as usize
     }
 
     /// True when `step` must run for selected cube `c`: it never ran, or some
@@ -495,7 +522,8 @@ impl<'a> Merger<'a> {
     /// skipped by this rule would merge nothing. Records the start.
     pub fn should_run(&mut self, c: u32, step: Step) -> bool {
         if self.skip_unchanged {
-            if let Some(&started) = self.last_run.get(&(c, step)) {
+            let started = self.last_run[c as usize * NUM_STEPS + step as usize];
+            if started != NEVER {
                 let p = self.coords(c);
                 let r = DEPENDENCY_RADIUS;
                 let lo = p.map(|x| (x - r).div_euclid(BUCKET));
@@ -504,9 +532,7 @@ impl<'a> Merger<'a> {
                 for bz in lo[2]..=hi[2] {
                     for by in lo[1]..=hi[1] {
                         for bx in lo[0]..=hi[0] {
-                            if let Some(&t) = self.bucket_clock.get(&[bx, by, bz]) {
-                                latest = latest.max(t);
-                            }
+                            latest = latest.max(self.bucket_clock[self.bucket_slot([bx, by, bz])]);
                         }
                     }
                 }
@@ -515,7 +541,7 @@ impl<'a> Merger<'a> {
                 }
             }
         }
-        self.last_run.insert((c, step), self.clock);
+        self.last_run[c as usize * NUM_STEPS + step as usize] = self.clock;
         true
     }
 
