@@ -174,13 +174,16 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
     let grid = volume.grid();
     let values = volume.values();
     let s = grid.vertex_strides();
-    let per_cube: Vec<Vec<[u32; 4]>> = (0..scan.active.len())
+    // At most three quadrilaterals per cube (one per axis of its corner-0
+    // edges), kept in a fixed array so no cube allocates; collected in cube
+    // order.
+    (0..scan.active.len())
         .into_par_iter()
-        .map(|a| {
+        .flat_map_iter(|a| {
             let cube = scan.active[a];
             let config = scan.configs[cube];
             let c = grid.cube_coords(cube);
-            let mut out = Vec::new();
+            let mut out: [Option<[u32; 4]>; 3] = [None; 3];
             for axis in 0..3 {
                 // The edge from the cube's corner 0 along `axis`; every interior
                 // edge is corner-0 edge of exactly one cube.
@@ -217,12 +220,11 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
                 if lower_positive {
                     q.reverse();
                 }
-                out.push(q);
+                out[axis] = Some(q);
             }
-            out
+            out.into_iter().flatten()
         })
-        .collect();
-    per_cube.concat()
+        .collect()
 }
 
 /// The axis `step` places after `axis` in the cyclic order x, y, z.
