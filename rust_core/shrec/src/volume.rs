@@ -227,3 +227,39 @@ impl Gradients {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn banded_gradients_read_their_bricks_and_nothing_else() {
+        // 6 x 5 x 3 vertices: 2 x 2 x 1 bricks, the last ones cut by the
+        // grid's end. Store brick 1 (x 4..5, y 0..3) only.
+        let grid = Grid::new([6, 5, 3], [1.0; 3], [0.0; 3]).unwrap();
+        let mut values = vec![[0.0f32; 3]; BRICK_VERTICES];
+        let at = |i: usize, j: usize, k: usize| (i - 4) + BRICK * (j + BRICK * k);
+        values[at(5, 2, 1)] = [1.0, 2.0, 3.0];
+        values[at(4, 0, 0)] = [0.0, 0.0, 1e-9];
+        let g = Gradients::banded(&grid, &[1], values);
+        assert!(g.is_banded());
+        assert_eq!(g.len(), 90);
+        assert_eq!(g.get(grid.vertex_index(5, 2, 1)), Some([1.0, 2.0, 3.0]));
+        // A stored tiny vector is missing, as in dense storage.
+        assert_eq!(g.get(grid.vertex_index(4, 0, 0)), None);
+        // Outside the stored brick: missing.
+        assert_eq!(g.get(grid.vertex_index(1, 2, 1)), None);
+        assert_eq!(g.get(grid.vertex_index(5, 4, 2)), None);
+        let dense = g.values();
+        assert_eq!(dense.len(), 90);
+        let nonzero: Vec<usize> = (0..90).filter(|&v| dense[v] != [0.0; 3]).collect();
+        assert_eq!(
+            nonzero,
+            vec![grid.vertex_index(4, 0, 0), grid.vertex_index(5, 2, 1)]
+        );
+        let as_dense = Gradients::new(&grid, dense.into_owned()).unwrap();
+        for v in 0..90 {
+            assert_eq!(as_dense.get(v), g.get(v));
+        }
+    }
+}

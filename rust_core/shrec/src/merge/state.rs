@@ -353,7 +353,7 @@ impl<'a> Merger<'a> {
             .cube_dims
             .map(|d| (d - 1 + DEPENDENCY_RADIUS).max(0).div_euclid(BUCKET) + 3);
         m.bucket_clock = vec![0; m.bucket_dims.iter().product::<i64>() as usize];
-                let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
+        let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
         let listed = input.selection.order.iter().map(|&c| c as usize);
         let mut seen = vec![false; n];
         for c in listed.chain(0..n) {
