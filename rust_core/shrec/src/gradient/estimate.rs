@@ -455,14 +455,21 @@ const NUM_DIRECTIONS: usize = 6;
 
 /// The central differences of every vertex ([`central_differences`]).
 fn difference_values(volume: &Volume) -> Vec<[f32; 3]> {
+    per_vertex(volume, central_at)
+}
+
+/// A per-vertex difference rule (`central_at`, `kink_free_at`) applied to
+/// every vertex, in parallel by slabs.
+fn per_vertex(
+    volume: &Volume,
+    rule: impl Fn(&[f32], [usize; 3], [usize; 3], [f64; 3], usize, [usize; 3]) -> [f32; 3] + Sync,
+) -> Vec<[f32; 3]> {
     let grid = volume.grid();
-    let dims = grid.dims();
-    let strides = grid.vertex_strides();
-    let spacing = grid.spacing();
+    let (dims, strides, spacing) = (grid.dims(), grid.vertex_strides(), grid.spacing());
     let scalars = volume.values();
     let mut values = vec![MISSING; grid.num_vertices()];
     fill_by_slabs(grid, &mut values, |v, c| {
-        central_at(scalars, dims, strides, spacing, v, c)
+        rule(scalars, dims, strides, spacing, v, c)
     });
     values
 }
@@ -531,16 +538,7 @@ pub const EXTREMUM_SLOPE: f64 = 0.1;
 /// the noise of a flat CT region, whose slopes are far below the gradient
 /// across the surface.
 pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
-    let grid = volume.grid();
-    let dims = grid.dims();
-    let strides = grid.vertex_strides();
-    let spacing = grid.spacing();
-    let f = volume.values();
-    let mut values = vec![MISSING; grid.num_vertices()];
-    fill_by_slabs(grid, &mut values, |v, c| {
-        kink_free_at(f, dims, strides, spacing, v, c)
-    });
-    values
+    per_vertex(volume, kink_free_at)
 }
 
 /// The kink-free difference of vertex `v` at `c` ([`kink_free_differences`]).
