@@ -459,13 +459,22 @@ impl<'a> Collapser<'a> {
         let edges = others
             .iter()
             .map(|&o| {
-                let tris: Vec<&[u32; 3]> = star.iter().filter(|t| t.contains(&o)).collect();
+                // The first two triangles on edge (v, o) and how many there
+                // are, without a list per edge.
+                let mut first = [[0u32; 3]; 2];
+                let mut count = 0;
+                for t in star.iter().filter(|t| t.contains(&o)) {
+                    if count < 2 {
+                        first[count] = *t;
+                    }
+                    count += 1;
+                }
                 let forward = |t: &[u32; 3]| (0..3).any(|k| t[k] == v && t[(k + 1) % 3] == o);
-                let ok = tris.len() == 2 && forward(tris[0]) != forward(tris[1]);
+                let ok = count == 2 && forward(&first[0]) != forward(&first[1]);
                 manifold &= ok;
                 (
                     o,
-                    ok.then(|| (self.normal(*tris[0]), self.normal(*tris[1]))),
+                    ok.then(|| (self.normal(first[0]), self.normal(first[1]))),
                 )
             })
             .collect();
