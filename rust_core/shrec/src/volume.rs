@@ -194,14 +194,26 @@ impl Gradients {
     fn raw(&self, v: usize) -> [f32; 3] {
         match &self.storage {
             Storage::Dense(values) => values[v],
+            Storage::Banded { .. } => {
+                let [nx, ny, _] = self.dims;
+                let (i, r) = (v % nx, v / nx);
+                self.raw_at(v, [i, r % ny, r / ny])
+            }
+        }
+    }
+
+    /// [`Self::raw`] where the caller knows the vertex's coordinates `c`,
+    /// which spares the banded storage two divisions per lookup.
+    #[inline]
+    fn raw_at(&self, v: usize, c: [usize; 3]) -> [f32; 3] {
+        match &self.storage {
+            Storage::Dense(values) => values[v],
             Storage::Banded {
                 bricks,
                 slot,
                 values,
             } => {
-                let [nx, ny, _] = self.dims;
-                let (i, r) = (v % nx, v / nx);
-                let (j, k) = (r % ny, r / ny);
+                let [i, j, k] = c;
                 let b = i / BRICK + bricks[0] * (j / BRICK + bricks[1] * (k / BRICK));
                 match slot.get(b) {
                     Some(&s) if s != NO_BRICK => {
@@ -218,7 +230,23 @@ impl Gradients {
     /// non-finite vectors, which carry no direction).
     #[inline]
     pub fn get(&self, v: usize) -> Option<[f32; 3]> {
-        let g = self.raw(v);
+        Self::present(self.raw(v))
+    }
+
+    /// [`Self::get`] for vertex `v` at grid coordinates `c` (which must be
+    /// `v`'s).
+    #[inline]
+    pub fn get_at(&self, v: usize, c: [usize; 3]) -> Option<[f32; 3]> {
+        debug_assert_eq!(
+            v,
+            c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2]),
+            "coordinates of another vertex"
+        );
+        Self::present(self.raw_at(v, c))
+    }
+
+    #[inline]
+    fn present(g: [f32; 3]) -> Option<[f32; 3]> {
         let m2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
         if m2.is_finite() && m2 > MISSING_GRADIENT_MAGNITUDE * MISSING_GRADIENT_MAGNITUDE {
             Some(g)

@@ -309,7 +309,8 @@ impl<'a> GradientSelector<'a> {
                         continue;
                     }
                     let v = sub.global(q);
-                    let in_q = gradients.get(v).is_none()
+                    let gq = [q[0] + sub.lo[0], q[1] + sub.lo[1], q[2] + sub.lo[2]];
+                    let in_q = gradients.get_at(v, gq).is_none()
                         && match missing_region {
                             MissingRegion::All => true,
                             MissingRegion::NearSurface => sub.ends_active_edge(volume, isovalue, q),
@@ -440,9 +441,9 @@ pub fn plane_at(
     isovalue: f64,
     v: usize,
 ) -> Option<GradientPlane> {
-    let g = gradients.get(v)?;
-    let s = grid.spacing();
     let [i, j, k] = grid.vertex_coords(v);
+    let g = gradients.get_at(v, [i, j, k])?;
+    let s = grid.spacing();
     Some(GradientPlane {
         vertex: v,
         position: [i as f64, j as f64, k as f64],
