@@ -291,27 +291,8 @@ pub fn place_misplaced_corners(
         sharp_of[y as usize].push(x);
     }
     // The triangles around each vertex, built the first time a candidate
-    // needs them (most meshes have none), as one flat list.
+    // needs them (most meshes have none).
     let mut star: Option<(Vec<u32>, Vec<u32>)> = None;
-    let nv = positions.len();
-    let build_star = || {
-        let mut start = vec![0u32; nv + 1];
-        for &v in triangles.iter().flatten() {
-            start[v as usize + 1] += 1;
-        }
-        for v in 0..nv {
-            start[v + 1] += start[v];
-        }
-        let mut next = start.clone();
-        let mut list = vec![0u32; start[nv] as usize];
-        for (t, tri) in triangles.iter().enumerate() {
-            for &v in tri {
-                list[next[v as usize] as usize] = t as u32;
-                next[v as usize] += 1;
-            }
-        }
-        (start, list)
-    };
     let mut moved = 0;
     for v in 0..positions.len() {
         if kinds[v] != FeatureKind::Edge || degree[v] != 3 || sharp_of[v].len() != 3 {
@@ -358,7 +339,8 @@ pub fn place_misplaced_corners(
         }
         let old = |u: u32| positions[u as usize];
         let new = |u: u32| if u as usize == v { corner } else { old(u) };
-        let (start, list) = star.get_or_insert_with(build_star);
+        let (start, list) = star.get_or_insert_with(|| crate::pockets::vertex_stars(triangles));
+        // v has sharp edges, so it is a corner of some triangle and has a list.
         let around = &list[start[v] as usize..start[v + 1] as usize];
         let acceptable = around.iter().all(|&t| {
             let tri = triangles[t as usize];

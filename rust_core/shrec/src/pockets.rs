@@ -92,6 +92,17 @@ fn by_vertex<T: Copy + Default>(
     (start, items)
 }
 
+/// The triangles around each vertex, in triangle order (a triangle with a
+/// repeated corner twice): the start of each vertex's list (one entry per
+/// vertex up to the largest id used, and one past the end) and the lists.
+pub(crate) fn vertex_stars(triangles: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
+    by_vertex(triangles, |t, tri, emit| {
+        for v in tri {
+            emit(v, t);
+        }
+    })
+}
+
 /// The triangles on the edge with packed key `key`.
 fn triangles_on(edges: &[(u64, u32)], key: u64) -> &[(u64, u32)] {
     let lo = edges.partition_point(|e| e.0 < key);
@@ -194,12 +205,7 @@ fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -
 /// Vertices whose triangles form more than one fan (or an open fan and
 /// something else): the link of the vertex is not one cycle.
 pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
-    // Triangles grouped by vertex, in triangle order.
-    let (start, tris) = by_vertex(triangles, |t, tri, emit| {
-        for v in tri {
-            emit(v, t);
-        }
-    });
+    let (start, tris) = vertex_stars(triangles);
     let groups: Vec<(u32, &[u32])> = start
         .windows(2)
         .enumerate()

@@ -351,9 +351,7 @@ fn reliable_brick(
 ) {
     let grid = volume.grid();
     let dims = grid.dims();
-    let strides = grid.vertex_strides();
-    let spacing = grid.spacing();
-    let f = volume.values();
+    let stencil = Stencil::new(volume);
     let lo: [usize; 3] = o.map(|x| x.saturating_sub(1));
     let hi: [usize; 3] = std::array::from_fn(|a| (o[a] + BRICK).min(dims[a] - 1));
     let n: [usize; 3] = std::array::from_fn(|a| hi[a] + 1 - lo[a]);
@@ -364,8 +362,8 @@ fn reliable_brick(
         for y in lo[1]..=hi[1] {
             for x in lo[0]..=hi[0] {
                 let (c, v) = ([x, y, z], grid.vertex_index(x, y, z));
-                central.push(central_at(f, dims, strides, spacing, v, c));
-                one_sided.push(kink_free_at(f, dims, strides, spacing, v, c));
+                central.push(stencil.central(v, c));
+                one_sided.push(stencil.kink_free(v, c));
             }
         }
     }
@@ -455,36 +453,55 @@ const NUM_DIRECTIONS: usize = 6;
 
 /// The central differences of every vertex ([`central_differences`]).
 fn difference_values(volume: &Volume) -> Vec<[f32; 3]> {
-    per_vertex(volume, central_at)
+    per_vertex(volume, |s, v, c| s.central(v, c))
 }
 
-/// A per-vertex difference rule (`central_at`, `kink_free_at`) applied to
-/// every vertex, in parallel by slabs.
+/// A per-vertex difference rule ([`Stencil::central`],
+/// [`Stencil::kink_free`]) applied to every vertex, in parallel by slabs.
 fn per_vertex(
     volume: &Volume,
-    rule: impl Fn(&[f32], [usize; 3], [usize; 3], [f64; 3], usize, [usize; 3]) -> [f32; 3] + Sync,
+    rule: impl Fn(&Stencil, usize, [usize; 3]) -> [f32; 3] + Sync,
 ) -> Vec<[f32; 3]> {
     let grid = volume.grid();
-    let (dims, strides, spacing) = (grid.dims(), grid.vertex_strides(), grid.spacing());
-    let scalars = volume.values();
+    let stencil = Stencil::new(volume);
     let mut values = vec![MISSING; grid.num_vertices()];
-    fill_by_slabs(grid, &mut values, |v, c| {
-        rule(scalars, dims, strides, spacing, v, c)
-    });
+    fill_by_slabs(grid, &mut values, |v, c| rule(&stencil, v, c));
     values
 }
 
-/// The central difference of vertex `v` at `c` ([`central_differences`]).
-#[inline]
-fn central_at(
-    scalars: &[f32],
+/// What the per-vertex differences read: the scalars and the grid's shape.
+struct Stencil<'a> {
+    f: &'a [f32],
     dims: [usize; 3],
     strides: [usize; 3],
     spacing: [f64; 3],
-    v: usize,
-    c: [usize; 3],
-) -> [f32; 3] {
-    std::array::from_fn(|a| axis_difference(scalars, v, c[a], dims[a], strides[a], spacing[a]))
+}
+
+impl<'a> Stencil<'a> {
+    fn new(volume: &'a Volume) -> Self {
+        let grid = volume.grid();
+        Self {
+            f: volume.values(),
+            dims: grid.dims(),
+            strides: grid.vertex_strides(),
+            spacing: grid.spacing(),
+        }
+    }
+
+    /// The central difference of vertex `v` at `c` ([`central_differences`]).
+    #[inline]
+    fn central(&self, v: usize, c: [usize; 3]) -> [f32; 3] {
+        std::array::from_fn(|a| {
+            axis_difference(
+                self.f,
+                v,
+                c[a],
+                self.dims[a],
+                self.strides[a],
+                self.spacing[a],
+            )
+        })
+    }
 }
 
 /// A kink along an axis: the two one-sided differences at v differ by more
@@ -538,62 +555,62 @@ pub const EXTREMUM_SLOPE: f64 = 0.1;
 /// the noise of a flat CT region, whose slopes are far below the gradient
 /// across the surface.
 pub fn kink_free_differences(volume: &Volume) -> Vec<[f32; 3]> {
-    per_vertex(volume, kink_free_at)
+    per_vertex(volume, |s, v, c| s.kink_free(v, c))
 }
 
-/// The kink-free difference of vertex `v` at `c` ([`kink_free_differences`]).
-#[inline]
-fn kink_free_at(
-    f: &[f32],
-    dims: [usize; 3],
-    strides: [usize; 3],
-    spacing: [f64; 3],
-    v: usize,
-    c: [usize; 3],
-) -> [f32; 3] {
-    // The gentler slope beside the steepest turning point between two
-    // kinks; the central gradient it is compared with is computed only
-    // when there is one.
-    let mut turn_slope: f64 = 0.0;
-    let g = std::array::from_fn(|a| {
-        let (n, s, h) = (dims[a], strides[a], spacing[a]);
-        if c[a] < 2 || c[a] + 2 >= n {
-            return axis_difference(f, v, c[a], n, s, h);
-        }
-        let at = |i: usize| f64::from(f[i]);
-        let (m2, m1, p0, p1, p2) = (at(v - 2 * s), at(v - s), at(v), at(v + s), at(v + 2 * s));
-        let (b2, b, d, d2) = (m1 - m2, p0 - m1, p1 - p0, p2 - p1);
-        let jump = (d - b).abs();
-        let one_sided = if jump > KINK_JUMP * b.abs().max(d.abs()) {
-            let (bend_b, bend_d) = ((b - b2).abs(), (d2 - d).abs());
-            let straight = KINK_STRAIGHT_SIDE * jump;
-            match (bend_b <= straight, bend_d <= straight) {
-                (true, false) => Some(b),
-                (false, true) => Some(d),
-                (true, true) if bend_b < bend_d => Some(b),
-                (true, true) => Some(d),
-                _ => {
-                    let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
-                    if b * d < 0.0 && bends {
-                        turn_slope = turn_slope.max(b.abs().min(d.abs()) / h);
-                    }
-                    None
-                }
+impl Stencil<'_> {
+    /// The kink-free difference of vertex `v` at `c` ([`kink_free_differences`]).
+    #[inline]
+    fn kink_free(&self, v: usize, c: [usize; 3]) -> [f32; 3] {
+        let Self {
+            f,
+            dims,
+            strides,
+            spacing,
+        } = *self;
+        // The gentler slope beside the steepest turning point between two
+        // kinks; the central gradient it is compared with is computed only
+        // when there is one.
+        let mut turn_slope: f64 = 0.0;
+        let g = std::array::from_fn(|a| {
+            let (n, s, h) = (dims[a], strides[a], spacing[a]);
+            if c[a] < 2 || c[a] + 2 >= n {
+                return axis_difference(f, v, c[a], n, s, h);
             }
-        } else {
-            None
+            let at = |i: usize| f64::from(f[i]);
+            let (m2, m1, p0, p1, p2) = (at(v - 2 * s), at(v - s), at(v), at(v + s), at(v + 2 * s));
+            let (b2, b, d, d2) = (m1 - m2, p0 - m1, p1 - p0, p2 - p1);
+            let jump = (d - b).abs();
+            let one_sided = if jump > KINK_JUMP * b.abs().max(d.abs()) {
+                let (bend_b, bend_d) = ((b - b2).abs(), (d2 - d).abs());
+                let straight = KINK_STRAIGHT_SIDE * jump;
+                match (bend_b <= straight, bend_d <= straight) {
+                    (true, false) => Some(b),
+                    (false, true) => Some(d),
+                    (true, true) if bend_b < bend_d => Some(b),
+                    (true, true) => Some(d),
+                    _ => {
+                        let bends = (b - b2) * (d - b) < 0.0 || (d - b) * (d2 - d) < 0.0;
+                        if b * d < 0.0 && bends {
+                            turn_slope = turn_slope.max(b.abs().min(d.abs()) / h);
+                        }
+                        None
+                    }
+                }
+            } else {
+                None
+            };
+            (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
+        });
+        let blended = turn_slope > 0.0 && {
+            let central = self.central(v, c);
+            turn_slope > EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt()
         };
-        (one_sided.unwrap_or(0.5 * (b + d)) / h) as f32
-    });
-    let blended = turn_slope > 0.0 && {
-        let central: [f32; 3] =
-            std::array::from_fn(|a| axis_difference(f, v, c[a], dims[a], strides[a], spacing[a]));
-        turn_slope > EXTREMUM_SLOPE * f64::from(dot(central, central)).sqrt()
-    };
-    if blended {
-        MISSING
-    } else {
-        g
+        if blended {
+            MISSING
+        } else {
+            g
+        }
     }
 }
 
@@ -670,8 +687,6 @@ fn step(v: usize, offset: isize, m: isize) -> usize {
     v.wrapping_add_signed(m * offset)
 }
 
-/// The direction tests of the notes over a buffer of unit world gradients
-/// (missing ones are zero vectors).
 /// The neighbour test at an interior vertex with unit gradient `n` (present)
 /// and its six neighbours' unit gradients `m` (order -x, +x, -y, +y, -z,
 /// +z): along every axis one neighbour within the one-neighbour angle, or
@@ -690,6 +705,8 @@ fn neighbours_confirm(n: [f32; 3], m: &[[f32; 3]; 6], cos_one: f32, cos_both: [f
     })
 }
 
+/// The direction tests of the notes over a buffer of unit world gradients
+/// (missing ones are zero vectors).
 struct DirectionTests<'a> {
     grid: &'a Grid,
     unit: &'a [[f32; 3]],

@@ -456,8 +456,9 @@ pub fn plane_at(
     })
 }
 
-/// [`push_active_edge_endpoints`] from the cube's configuration byte: the
-/// same vertices in the same order.
+/// The endpoints of the active edges of cube `c` from its configuration
+/// byte (bit k set when corner k is at or above the isovalue), in edge
+/// order; [`push_active_edge_endpoints`] when the byte comes from the scan.
 fn push_active_edge_endpoints_of(grid: &Grid, config: u8, c: [usize; 3], out: &mut Vec<usize>) {
     if config == 0 || config == 255 {
         return;
@@ -485,17 +486,11 @@ fn push_active_edge_endpoints(volume: &Volume, isovalue: f64, c: [usize; 3], out
     let values = volume.values();
     let base = grid.vertex_index(c[0], c[1], c[2]);
     let s = grid.vertex_strides();
-    let corner_vertex = |corner: usize| {
+    // The cube's configuration byte, as the active-cube scan makes it.
+    let config = (0..8).fold(0u8, |config, corner| {
         let o = corner_offset(corner);
-        base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2]
-    };
-    let positive = |v: usize| f64::from(values[v]) >= isovalue;
-    for e in 0..12 {
-        let (lo, hi) = edge_corners(e);
-        let (a, b) = (corner_vertex(lo), corner_vertex(hi));
-        if positive(a) != positive(b) {
-            out.push(a);
-            out.push(b);
-        }
-    }
+        let v = base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2];
+        config | (u8::from(f64::from(values[v]) >= isovalue) << corner)
+    });
+    push_active_edge_endpoints_of(grid, config, c, out);
 }
