@@ -293,6 +293,43 @@ pub struct ExtractArgs {
     /// Turn off the manifold rule of dual Marching Cubes (for comparison only).
     #[arg(long, hide = true)]
     pub no_manifold_rule: bool,
+    /// Memory budget (bytes, or a number with K, M or G): extract block by block, reading a NRRD
+    /// volume a few layers at a time, so that the working set stays under the budget. The mesh
+    /// is the same, byte for byte, as without it.
+    #[arg(long, value_parser = parse_bytes)]
+    pub max_memory: Option<usize>,
+    /// Cube layers per block (blocked extraction; chosen from --max-memory when not given).
+    #[arg(long)]
+    pub block_layers: Option<usize>,
+    /// Ghost cube layers read on each side of a block; doubled automatically where blocks
+    /// disagree.
+    #[arg(long, default_value_t = shrec::blocks::DEFAULT_HALO)]
+    pub block_halo: usize,
+}
+
+/// A byte count: a plain number or one with a K, M or G suffix (powers of 1024).
+pub fn parse_bytes(s: &str) -> Result<usize, String> {
+    let t = s.trim();
+    let (num, mult) = match t.char_indices().last() {
+        Some((i, c)) if c.is_ascii_alphabetic() => {
+            let m: usize = match c.to_ascii_uppercase() {
+                'K' => 1 << 10,
+                'M' => 1 << 20,
+                'G' => 1 << 30,
+                _ => return Err(format!("\"{s}\": unknown size suffix {c} (use K, M or G)")),
+            };
+            (&t[..i], m)
+        }
+        _ => (t, 1),
+    };
+    let n: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("\"{s}\" is not a size (a number, optionally with K, M or G)"))?;
+    if !(n.is_finite() && n > 0.0) {
+        return Err(format!("\"{s}\": the size must be positive"));
+    }
+    Ok((n * mult as f64) as usize)
 }
 
 /// Whether `path` names an InVesalius project (`.inv3`, any case).
@@ -319,6 +356,9 @@ pub fn recorded_isovalue(file: &ScalarFile) -> Option<f64> {
 }
 
 pub fn extract(a: ExtractArgs) -> CmdResult {
+    if (a.max_memory.is_some() || a.block_layers.is_some()) && !is_inv3(&a.volume) {
+        return extract_streamed(a);
+    }
     let file = read_volume(&a.volume)?;
     let iso = match a.iso.or_else(|| recorded_isovalue(&file)) {
         Some(v) => v,
@@ -343,7 +383,10 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             }
             Some(g.gradients)
         }
-        None if a.method.needs_gradients() => {
+        None if a.method.needs_gradients()
+            && a.max_memory.is_none()
+            && a.block_layers.is_none() =>
+        {
             let t = Instant::now();
             let k = a.neighbourhood.unwrap_or(DEFAULT_COMPUTED_NEIGHBOURHOOD);
             let g = a.gradients.compute_for_extraction(&file.volume, iso, k);
@@ -356,6 +399,39 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         }
         None => None,
     };
+    let params = extract_params(&a, iso);
+    let pb = bar(1000, "extracting");
+    let mut sink = StageBar(pb.clone());
+    let result = if a.max_memory.is_some() || a.block_layers.is_some() {
+        let mut scalars = shrec::VolumeLayers {
+            volume: &file.volume,
+            gradients: gradients.as_ref(),
+        };
+        let mut grads = scalars;
+        let source = match (&a.grad, a.gradients) {
+            _ if !a.method.needs_gradients() => shrec::BlockGradients::None,
+            (Some(_), _) => shrec::BlockGradients::Layers(&mut grads),
+            (None, GradientMethod::Reliable) => {
+                shrec::BlockGradients::Reliable(shrec::gradient::ReliableParams::default())
+            }
+            (None, GradientMethod::Central) => shrec::BlockGradients::Central,
+        };
+        let blocks = shrec::BlockParams {
+            layers: a.block_layers.unwrap_or(0),
+            halo: a.block_halo,
+            max_memory: a.max_memory.unwrap_or(0),
+        };
+        shrec::extract_blocked(&mut scalars, source, &params, &blocks, &mut sink)
+    } else {
+        shrec::extract(&file.volume, gradients.as_ref(), &params, &mut sink)
+    };
+    pb.finish_and_clear();
+    let extraction = result.map_err(|e| format!("extracting {}: {e}", a.volume.display()))?;
+    report_extraction(&a, iso, &extraction, 4 * grid.num_vertices())
+}
+
+/// The parameters `shrec extract` runs with.
+fn extract_params(a: &ExtractArgs, iso: f64) -> Params {
     let mut params = Params {
         isovalue: iso,
         method: a.method,
@@ -368,11 +444,72 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
     } else {
         DEFAULT_COMPUTED_NEIGHBOURHOOD
     });
+    params
+}
+
+/// `shrec extract` of a NRRD volume block by block, reading a few layers
+/// at a time: the whole volume is never in memory.
+fn extract_streamed(a: ExtractArgs) -> CmdResult {
+    let open = |p: &Path| {
+        shrec_io::NrrdSlabReader::open(p).map_err(|e| format!("reading {}: {e}", p.display()))
+    };
+    let mut scalars = open(&a.volume)?;
+    let grid = scalars.grid();
+    let iso = match a.iso.or_else(|| {
+        scalars
+            .key_values()
+            .iter()
+            .find(|(k, _)| k == ISOVALUE_KEY)
+            .and_then(|(_, v)| v.trim().parse().ok())
+    }) {
+        Some(v) => v,
+        None => {
+            return Err(format!(
+                "no --iso given and {} records no {ISOVALUE_KEY} value",
+                a.volume.display()
+            ))
+        }
+    };
+    let mut grad_reader = a.grad.as_deref().map(open).transpose()?;
+    if let (Some(g), Some(p)) = (&grad_reader, &a.grad) {
+        if g.dims() != grid.dims() {
+            return Err(format!(
+                "gradient volume {} has {:?} vertices but the scalar volume has {:?}",
+                p.display(),
+                g.dims(),
+                grid.dims()
+            ));
+        }
+    }
+    let gradients = match (&mut grad_reader, a.gradients) {
+        _ if !a.method.needs_gradients() => shrec::BlockGradients::None,
+        (Some(g), _) => shrec::BlockGradients::Layers(g),
+        (None, GradientMethod::Reliable) => {
+            shrec::BlockGradients::Reliable(shrec::gradient::ReliableParams::default())
+        }
+        (None, GradientMethod::Central) => shrec::BlockGradients::Central,
+    };
+    let params = extract_params(&a, iso);
+    let blocks = shrec::BlockParams {
+        layers: a.block_layers.unwrap_or(0),
+        halo: a.block_halo,
+        max_memory: a.max_memory.unwrap_or(0),
+    };
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());
-    let result = shrec::extract(&file.volume, gradients.as_ref(), &params, &mut sink);
+    let result = shrec::extract_blocked(&mut scalars, gradients, &params, &blocks, &mut sink);
     pb.finish_and_clear();
     let extraction = result.map_err(|e| format!("extracting {}: {e}", a.volume.display()))?;
+    report_extraction(&a, iso, &extraction, 4 * grid.num_vertices())
+}
+
+/// Write the mesh and print what `shrec extract` reports.
+fn report_extraction(
+    a: &ExtractArgs,
+    iso: f64,
+    extraction: &shrec::Extraction,
+    volume_bytes: usize,
+) -> CmdResult {
     let format = match MeshFormat::from_path(&a.output).map_err(|e| e.to_string())? {
         MeshFormat::Ply { .. } => MeshFormat::Ply { ascii: a.ascii },
         f => f,
@@ -390,6 +527,12 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         s.total_seconds,
         a.output.display()
     );
+    if s.blocks > 0 {
+        println!(
+            "blocks: {}, {} ghost layers each side",
+            s.blocks, s.block_halo
+        );
+    }
     if let Some(kinds) = &extraction.mesh.feature_kind {
         let count = |k| kinds.iter().filter(|&&f| f == k).count();
         println!(
@@ -403,7 +546,7 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         println!(
             "peak resident memory: {:.1} MiB ({:.2} x the volume as f32)",
             peak as f64 / (1u64 << 20) as f64,
-            peak as f64 / (4 * grid.num_vertices()) as f64
+            peak as f64 / volume_bytes as f64
         );
     }
     if let Some(p) = &a.stats_json {

@@ -459,3 +459,58 @@ fn the_same_ply_bytes_on_1_2_and_4_threads() {
         }
     }
 }
+
+#[test]
+fn max_memory_reads_block_by_block_and_writes_the_same_ply_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "fl.nrrd");
+    let grad = p(dir.path(), "fl-grad.nrrd");
+    ok(&[
+        "gen",
+        "flange",
+        "--seed",
+        "4",
+        "-o",
+        &vol,
+        "--grad-out",
+        &grad,
+        "--gzip",
+    ]);
+    for (name, input) in [
+        ("exact", vec![vol.as_str(), "--grad", &grad]),
+        ("reliable", vec![vol.as_str()]),
+    ] {
+        let whole = p(dir.path(), "whole.ply");
+        let blocked = p(dir.path(), "blocked.ply");
+        let mut args = vec!["extract"];
+        args.extend(input.iter().copied());
+        ok(&[&args[..], &["-o", &whole]].concat());
+        let out = ok(&[&args[..], &["-o", &blocked, "--max-memory", "100M"]].concat());
+        let blocks: usize = out
+            .lines()
+            .find_map(|l| l.strip_prefix("blocks: "))
+            .and_then(|l| l.split(',').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{name}: no block count in {out}"));
+        assert!(blocks >= 2, "{name}: {blocks} blocks");
+        assert!(
+            std::fs::read(&whole).unwrap() == std::fs::read(&blocked).unwrap(),
+            "{name}: the blocked mesh differs"
+        );
+    }
+    let e = err(&["extract", &vol, "-o", "x.ply", "--max-memory", "1M"]);
+    assert!(e.contains("a memory budget of 1 MiB is too small"), "{e}");
+    let e = err(&["extract", &vol, "-o", "x.ply", "--max-memory", "100Q"]);
+    assert!(e.contains("unknown size suffix Q"), "{e}");
+    let e = err(&[
+        "extract",
+        &vol,
+        "-o",
+        "x.ply",
+        "--max-memory",
+        "100M",
+        "--method",
+        "mc",
+    ]);
+    assert!(e.contains("mc is not a dual method"), "{e}");
+}

@@ -9,3 +9,5 @@
 pub mod inv3;
 pub mod mesh;
 pub mod nrrd;
+
+pub use nrrd::NrrdSlabReader;

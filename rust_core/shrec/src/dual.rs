@@ -44,14 +44,14 @@ impl DualVertices {
         let mut count = 0usize;
         for (a, &cube) in scan.active.iter().enumerate() {
             first_vertex.push(count as u32);
-            count += entry_for(scan.configs[cube], flipped[a]).num_vertices();
+            count += entry_for(scan.config(cube), flipped[a]).num_vertices();
             if count > u32::MAX as usize {
                 return Err(Error::TooManyVertices { count });
             }
         }
         let mut vertex_cube = Vec::with_capacity(count);
         for (a, &cube) in scan.active.iter().enumerate() {
-            let n = entry_for(scan.configs[cube], flipped[a]).num_vertices();
+            let n = entry_for(scan.config(cube), flipped[a]).num_vertices();
             vertex_cube.extend(std::iter::repeat_n(a as u32, n));
         }
         Ok(Self {
@@ -77,7 +77,7 @@ impl DualVertices {
     /// Table entry in effect for active cube `a`.
     #[inline]
     pub fn entry(&self, scan: &CubeScan, a: usize) -> &'static ConfigEntry {
-        entry_for(scan.configs[scan.active[a]], self.flipped[a])
+        entry_for(scan.config(scan.active[a]), self.flipped[a])
     }
 
     /// The isosurface vertex of active cube `a` that edge `e` belongs to.
@@ -139,7 +139,7 @@ pub fn cube_edge_vertices(grid: &Grid, cube: usize, e: usize) -> (usize, usize) 
 /// would carry two open fans (a pinch where a scan's extent cuts the
 /// object); two vertices give two open sheets instead.
 fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
-    let config = scan.configs[cube];
+    let config = scan.config(cube);
     if table()[config as usize].num_vertices() != 1 {
         return false;
     }
@@ -162,7 +162,7 @@ fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
             }
             n[axis] -= 1;
         }
-        let neighbour = scan.configs[grid.cube_index(n[0], n[1], n[2])];
+        let neighbour = scan.config(grid.cube_index(n[0], n[1], n[2]));
         table()[neighbour as usize].num_vertices() == 1
     })
 }
@@ -172,7 +172,6 @@ fn needs_complement(grid: &Grid, scan: &CubeScan, cube: usize) -> bool {
 /// Edges on the grid boundary have fewer cubes and give no quadrilateral.
 pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4]> {
     let grid = volume.grid();
-    let values = volume.values();
     let s = grid.vertex_strides();
     // At most three quadrilaterals per cube (one per axis of its corner-0
     // edges), kept in a fixed array so no cube allocates; collected in cube
@@ -181,7 +180,7 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
         .into_par_iter()
         .flat_map_iter(|a| {
             let cube = scan.active[a];
-            let config = scan.configs[cube];
+            let config = scan.config(cube);
             let c = grid.cube_coords(cube);
             let mut out: [Option<[u32; 4]>; 3] = [None; 3];
             for axis in 0..3 {
@@ -216,7 +215,7 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
                     continue;
                 }
                 let v0 = grid.vertex_index(c[0], c[1], c[2]);
-                let lower_positive = values[v0] >= values[v0 + s[axis]];
+                let lower_positive = volume.at(v0) >= volume.at(v0 + s[axis]);
                 if lower_positive {
                     q.reverse();
                 }

@@ -20,6 +20,21 @@ pub enum Error {
         got: usize,
         expected: usize,
     },
+    #[error("a window of {values} scalars from layer {first} is not at least two whole layers of {layer} vertices within the grid's {layers}")]
+    BadWindow {
+        first: usize,
+        values: usize,
+        layer: usize,
+        layers: usize,
+    },
+    #[error("{method} is not a dual method; blocked extraction needs one (shrec, mergesharp, dc or dualmc)")]
+    NotDual { method: &'static str },
+    #[error("reading the volume: {message}")]
+    Source { message: String },
+    #[error("a memory budget of {} MiB is too small: the thinnest block and the mesh need about {} MiB", budget >> 20, needed >> 20)]
+    MemoryBudget { budget: usize, needed: usize },
+    #[error("blocks disagree at cube layer {layer} with a halo of {halo} layers: the volume needs a wider halo")]
+    BlockSeam { layer: usize, halo: usize },
     #[error("scalar value at vertex ({i}, {j}, {k}) is {value}; every scalar must be finite")]
     NonFiniteScalar {
         i: usize,

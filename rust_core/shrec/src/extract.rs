@@ -192,6 +192,14 @@ pub struct Stats {
     pub healed_pinches: usize,
     pub vertices: usize,
     pub triangles: usize,
+    /// Blocks the grid was cut into and their ghost layers on each side
+    /// ([`crate::blocks`]); 0 for a whole-grid run. A blocked run keeps
+    /// only the counts above that the blocks share without double counting
+    /// (active cubes, vertices, triangles); the others stay 0.
+    #[serde(default)]
+    pub blocks: usize,
+    #[serde(default)]
+    pub block_halo: usize,
     /// Wall time of each stage in seconds, in the order they ran.
     pub stage_seconds: Vec<(String, f64)>,
     pub total_seconds: f64,
@@ -332,51 +340,21 @@ fn extract_inner(
     stages.stats.active_cubes = scan.active.len();
     stages.done("active cubes", 0.3)?;
 
-    let mesh = match params.method {
-        Method::Mc => {
-            let mesh = marching_cubes(volume, &scan, iso, face_positive)?;
-            stages.done("marching cubes", 1.0)?;
-            mesh
-        }
-        Method::DualMc => {
-            let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
-            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
-            let positions = dv.centroids(volume, &scan, iso);
-            stages.done("vertex locations", 0.6)?;
-            let polys = quads(volume, &scan, &dv);
-            let triangles = triangulate(&polys, &positions, !face_positive);
-            stages.done("quadrilaterals", 1.0)?;
-            compact(positions, &triangles, None)?
-        }
-        Method::Shrec | Method::MergeSharp => {
-            let gradients = gradients.ok_or(Error::MissingGradients {
-                method: params.method.name(),
-            })?;
-            sharp(
-                volume,
-                gradients,
-                &scan,
-                params,
-                face_positive,
-                &mut stages,
-                trace,
-            )?
-        }
-        Method::Dc => {
-            let dv = DualVertices::new(volume.grid(), &scan, params.manifold_rule)?;
-            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
-            let isovert = IsovertParams {
-                isovalue: iso,
-                ..params.isovert.clone()
-            };
-            let gradients = gradients.ok_or(Error::MissingGradients { method: "dc" })?;
-            let positions = dual_contouring_positions(volume, gradients, &scan, &dv, &isovert)?;
-            stages.done("vertex locations", 0.6)?;
-            let polys = quads(volume, &scan, &dv);
-            let triangles = triangulate(&polys, &positions, !face_positive);
-            stages.done("quadrilaterals", 1.0)?;
-            compact(positions, &triangles, None)?
-        }
+    let mesh = if params.method == Method::Mc {
+        let mesh = marching_cubes(volume, &scan, iso, face_positive)?;
+        stages.done("marching cubes", 1.0)?;
+        mesh
+    } else {
+        dual_mesh(
+            volume,
+            gradients,
+            &scan,
+            params,
+            face_positive,
+            &mut stages,
+            trace,
+        )?
+        .compact()?
     };
     if mesh.triangles.is_empty() {
         return Err(Error::EmptySurface { value: iso });
@@ -390,6 +368,115 @@ fn extract_inner(
     })
 }
 
+/// The mesh of a dual method (every method but Marching Cubes) over dual
+/// vertex ids.
+fn dual_mesh(
+    volume: &Volume,
+    gradients: Option<&Gradients>,
+    scan: &CubeScan,
+    params: &Params,
+    face_positive: bool,
+    stages: &mut Stages,
+    trace: Option<&mut Option<SharpTrace>>,
+) -> Result<RawMesh> {
+    let iso = params.isovalue;
+    Ok(match params.method {
+        Method::Mc => {
+            return Err(Error::NotDual {
+                method: params.method.name(),
+            })
+        }
+        Method::DualMc => {
+            let dv = DualVertices::new(volume.grid(), scan, params.manifold_rule)?;
+            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
+            let positions = dv.centroids(volume, scan, iso);
+            stages.done("vertex locations", 0.6)?;
+            let polys = quads(volume, scan, &dv);
+            let triangles = triangulate(&polys, &positions, !face_positive);
+            stages.done("quadrilaterals", 1.0)?;
+            RawMesh::new(scan, &dv, positions, triangles, None)
+        }
+        Method::Shrec | Method::MergeSharp => {
+            let gradients = gradients.ok_or(Error::MissingGradients {
+                method: params.method.name(),
+            })?;
+            sharp(
+                volume,
+                gradients,
+                scan,
+                params,
+                face_positive,
+                stages,
+                trace,
+            )?
+        }
+        Method::Dc => {
+            let dv = DualVertices::new(volume.grid(), scan, params.manifold_rule)?;
+            stages.stats.complemented_cubes = dv.flipped.iter().filter(|&&f| f).count();
+            let isovert = IsovertParams {
+                isovalue: iso,
+                ..params.isovert.clone()
+            };
+            let gradients = gradients.ok_or(Error::MissingGradients { method: "dc" })?;
+            let positions = dual_contouring_positions(volume, gradients, scan, &dv, &isovert)?;
+            stages.done("vertex locations", 0.6)?;
+            let polys = quads(volume, scan, &dv);
+            let triangles = triangulate(&polys, &positions, !face_positive);
+            stages.done("quadrilaterals", 1.0)?;
+            RawMesh::new(scan, &dv, positions, triangles, None)
+        }
+    })
+}
+
+/// One window's share of a blocked extraction ([`crate::blocks`]): the
+/// mesh of a dual method on the held layers of `volume`, over dual vertex
+/// ids with their keys, and the stage timings. The caller has checked the
+/// whole volume (finite scalars, isovalue in range, gradients present when
+/// the method needs them) and resolved `params.inside`; a window without
+/// active cubes gives an empty mesh.
+pub(crate) fn extract_window(
+    volume: &Volume,
+    gradients: Option<&Gradients>,
+    params: &Params,
+    progress: &mut dyn Progress,
+) -> Result<(RawMesh, Stats)> {
+    let start = Instant::now();
+    let mut stages = Stages {
+        progress,
+        stats: Stats {
+            method: params.method,
+            inside: params.inside,
+            ..Stats::default()
+        },
+        last: start,
+        start,
+    };
+    let face_positive = params.inside != Inside::Above;
+    let scan = CubeScan::new(volume, params.isovalue);
+    stages.stats.active_cubes = scan.active.len();
+    stages.done("active cubes", 0.3)?;
+    let raw = if scan.active.is_empty() {
+        RawMesh {
+            positions: Vec::new(),
+            triangles: Vec::new(),
+            kinds: None,
+            keys: Vec::new(),
+        }
+    } else {
+        dual_mesh(
+            volume,
+            gradients,
+            &scan,
+            params,
+            face_positive,
+            &mut stages,
+            None,
+        )?
+    };
+    stages.stats.total_seconds = stages.start.elapsed().as_secs_f64();
+    Ok((raw, stages.stats))
+}
+
 /// SHREC (section 6 to 10) or MergeSharp (section 5): locations, selection,
 /// merging, then the full-resolution quadrilaterals collapsed through the
 /// merge map (section 10).
@@ -401,7 +488,7 @@ fn sharp(
     face_positive: bool,
     stages: &mut Stages,
     trace: Option<&mut Option<SharpTrace>>,
-) -> Result<Mesh> {
+) -> Result<RawMesh> {
     let grid = volume.grid();
     let shrec = params.method == Method::Shrec;
     let dv = DualVertices::new(grid, scan, params.manifold_rule)?;
@@ -571,7 +658,12 @@ fn sharp(
         stages.stats.collapsed_needles = n;
         stages.done("needles", 1.0)?;
     }
-    let mesh = compact(positions, &triangles, Some(&kinds))?;
+    let mesh_triangles = if trace.is_some() {
+        triangles.clone()
+    } else {
+        std::mem::take(&mut triangles)
+    };
+    let mesh = RawMesh::new(scan, &dv, positions, mesh_triangles, Some(kinds));
     if let Some(slot) = trace {
         *slot = Some(SharpTrace {
             dual: dv,
@@ -610,42 +702,101 @@ fn edge_lines(
         .collect()
 }
 
-/// Keep only vertices used by some triangle (cubes whose quadrilaterals all
-/// lie on the grid boundary, and vertices merged away, leave unused ones),
-/// renumbering in order of first use.
-fn compact(
-    positions: Vec<[f64; 3]>,
-    triangles: &[[u32; 3]],
-    kinds: Option<&[FeatureKind]>,
-) -> Result<Mesh> {
-    let mut new_id = vec![u32::MAX; positions.len()];
-    let mut out_kind = Vec::new();
-    let mut out_pos = Vec::with_capacity(positions.len());
-    let mut out_tri = Vec::with_capacity(triangles.len());
-    for t in triangles {
-        let mut nt = [0u32; 3];
-        for (slot, &v) in t.iter().enumerate() {
-            let id = &mut new_id[v as usize];
-            if *id == u32::MAX {
+/// A mesh over dual vertex ids (section 10) before unused vertices are
+/// dropped, with each vertex's key: its cube id times
+/// [`KEY_VERTICES_PER_CUBE`] plus its place among the cube's vertices. Keys
+/// name a vertex the same way in the whole grid and in any window of it.
+#[derive(Debug, Clone)]
+pub(crate) struct RawMesh {
+    pub positions: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+    pub kinds: Option<Vec<FeatureKind>>,
+    pub keys: Vec<u64>,
+}
+
+/// More than any cube has vertices (the table's entries have at most four).
+pub(crate) const KEY_VERTICES_PER_CUBE: u64 = 4;
+
+impl RawMesh {
+    fn new(
+        scan: &CubeScan,
+        dv: &DualVertices,
+        positions: Vec<[f64; 3]>,
+        triangles: Vec<[u32; 3]>,
+        kinds: Option<Vec<FeatureKind>>,
+    ) -> Self {
+        let keys = (0..dv.vertex_cube.len())
+            .map(|v| {
+                let a = dv.vertex_cube[v] as usize;
+                scan.active[a] as u64 * KEY_VERTICES_PER_CUBE
+                    + u64::from(v as u32 - dv.first_vertex[a])
+            })
+            .collect();
+        Self {
+            positions,
+            triangles,
+            kinds,
+            keys,
+        }
+    }
+
+    /// The mesh of the used vertices in the canonical order of
+    /// [`canonical_triangle`].
+    fn compact(self) -> Result<Mesh> {
+        // Dual vertex ids increase with keys (active cubes are sorted, a
+        // cube's vertices are numbered in order), so ids order like keys.
+        use rayon::prelude::*;
+        let mut triangles: Vec<[u32; 3]> = self
+            .triangles
+            .par_iter()
+            .map(|&t| canonical_triangle(t))
+            .collect();
+        triangles.par_sort_unstable();
+        let mut new_id = vec![u32::MAX; self.positions.len()];
+        for t in &triangles {
+            for &v in t {
+                new_id[v as usize] = 0;
+            }
+        }
+        let mut out_pos = Vec::new();
+        let mut out_kind = Vec::new();
+        for (v, id) in new_id.iter_mut().enumerate() {
+            if *id == 0 {
                 *id = out_pos.len() as u32;
-                let p = positions[v as usize];
+                let p = self.positions[v];
                 out_pos.push([p[0] as f32, p[1] as f32, p[2] as f32]);
-                if let Some(k) = kinds {
-                    out_kind.push(k[v as usize]);
+                if let Some(k) = &self.kinds {
+                    out_kind.push(k[v]);
                 }
             }
-            nt[slot] = *id;
         }
-        out_tri.push(nt);
+        if out_pos.len() > u32::MAX as usize {
+            return Err(Error::TooManyVertices {
+                count: out_pos.len(),
+            });
+        }
+        triangles
+            .par_iter_mut()
+            .for_each(|t| *t = t.map(|v| new_id[v as usize]));
+        Ok(Mesh {
+            positions: out_pos,
+            triangles,
+            feature_kind: self.kinds.is_some().then_some(out_kind),
+        })
     }
-    if out_pos.len() > u32::MAX as usize {
-        return Err(Error::TooManyVertices {
-            count: out_pos.len(),
-        });
+}
+
+/// A triangle turned (keeping its orientation) so that its smallest vertex
+/// comes first. Meshes list vertices by increasing key and triangles
+/// sorted by their turned vertex keys: an order that any block of the grid
+/// can produce for its own triangles, which is what makes blocked output
+/// identical to the whole grid's ([`crate::blocks`]).
+pub(crate) fn canonical_triangle<T: Ord + Copy>(t: [T; 3]) -> [T; 3] {
+    if t[0] <= t[1] && t[0] <= t[2] {
+        t
+    } else if t[1] <= t[2] {
+        [t[1], t[2], t[0]]
+    } else {
+        [t[2], t[0], t[1]]
     }
-    Ok(Mesh {
-        positions: out_pos,
-        triangles: out_tri,
-        feature_kind: kinds.map(|_| out_kind),
-    })
 }

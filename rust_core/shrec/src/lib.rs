@@ -5,6 +5,7 @@
 //! printing; one entry point, [`extract`], turns a [`Volume`] (and optional
 //! [`Gradients`]) into an [`Extraction`].
 
+pub mod blocks;
 pub mod collapse;
 pub mod corner_snap;
 pub mod crease_repair;
@@ -35,6 +36,7 @@ mod test_meshes;
 mod vec3;
 pub mod volume;
 
+pub use blocks::{extract_blocked, BlockGradients, BlockParams, LayerSource, VolumeLayers};
 pub use error::{Error, Result};
 pub use extract::{extract, extract_traced, Extraction, Method, Params, SharpTrace, Stats};
 pub use grid::Grid;

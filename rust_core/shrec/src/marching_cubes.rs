@@ -43,7 +43,7 @@ pub fn marching_cubes(
         .active
         .par_iter()
         .flat_map_iter(|&cube| {
-            let entry = &table()[scan.configs[cube] as usize];
+            let entry = &table()[scan.config(cube) as usize];
             (0..12).filter_map(move |e| {
                 entry.edge_vertex(e)?;
                 let (lo, _) = edge_corners(e);
@@ -70,7 +70,7 @@ pub fn marching_cubes(
         .active
         .par_iter()
         .flat_map_iter(|&cube| {
-            let entry = &table()[scan.configs[cube] as usize];
+            let entry = &table()[scan.config(cube) as usize];
             let mut out = Vec::with_capacity(entry.triangles().len());
             let id = |e: u8| {
                 let (lo, _) = edge_corners(e as usize);

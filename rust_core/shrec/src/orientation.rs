@@ -63,8 +63,31 @@ impl Inside {
     }
 }
 
+impl Inside {
+    /// `Auto` resolved by what the boundary of a volume read in pieces
+    /// showed ([`boundary_counts_in`]): `seen` is the side `Auto` takes.
+    pub fn resolve_counts(self, seen: Inside) -> Inside {
+        match self {
+            Self::Below | Self::Above => self,
+            Self::Auto => seen,
+        }
+    }
+}
+
 /// Numbers of grid-boundary vertices below and at-or-above the isovalue.
 fn boundary_counts(volume: &Volume, isovalue: f64) -> (usize, usize) {
+    let nz = volume.grid().dims()[2];
+    let (below, total) = boundary_counts_in(volume, isovalue, 0..nz);
+    (below, total - below)
+}
+
+/// Grid-boundary vertices of vertex layers `layers` (which `volume` must
+/// hold): how many are below the isovalue, and how many there are.
+pub(crate) fn boundary_counts_in(
+    volume: &Volume,
+    isovalue: f64,
+    layers: std::ops::Range<usize>,
+) -> (usize, usize) {
     let grid = volume.grid();
     let [nx, ny, nz] = grid.dims();
     let mut below = 0usize;
@@ -75,7 +98,7 @@ fn boundary_counts(volume: &Volume, isovalue: f64) -> (usize, usize) {
             below += 1;
         }
     };
-    for k in 0..nz {
+    for k in layers {
         for j in 0..ny {
             if k == 0 || k + 1 == nz || j == 0 || j + 1 == ny {
                 for i in 0..nx {
@@ -87,7 +110,7 @@ fn boundary_counts(volume: &Volume, isovalue: f64) -> (usize, usize) {
             }
         }
     }
-    (below, total - below)
+    (below, total)
 }
 
 #[cfg(test)]

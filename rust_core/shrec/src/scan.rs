@@ -11,7 +11,9 @@ use rayon::prelude::*;
 /// Configuration bytes of every cube and the sorted ids of the active ones.
 #[derive(Debug, Clone)]
 pub struct CubeScan {
-    pub configs: Vec<u8>,
+    /// Configuration bytes of the scanned cube layers, from cube `first_cube`.
+    configs: Vec<u8>,
+    first_cube: usize,
     pub active: Vec<usize>,
     /// Cubes per row along x: a cube's row is its id divided by this.
     row_len: usize,
@@ -25,19 +27,25 @@ impl CubeScan {
     /// vertex of the slab's four vertex rows per cube row is compared with
     /// the isovalue once, and a cube's byte is assembled from the sign bits
     /// of its eight corners (corner c at offset (c & 1, c >> 1 & 1, c >> 2)).
+    ///
+    /// A window of layers ([`Volume::layers`]) scans the cube layers whose
+    /// corners it holds; every other cube reads as inactive.
     pub fn new(volume: &Volume, isovalue: f64) -> Self {
         let grid = volume.grid();
         let [cx, cy, _] = grid.cube_dims();
         let nx = grid.dims()[0];
         let slab = cx * cy;
         let values = volume.values();
-        let mut configs = vec![0u8; grid.num_cubes()];
+        let first_vertex = volume.first_vertex();
+        let layers = volume.cube_layer_range();
+        let mut configs = vec![0u8; slab * layers.len()];
         let active_per_slab: Vec<Vec<usize>> = configs
             .par_chunks_mut(slab)
             .enumerate()
-            .map(|(k, out)| {
+            .map(|(local_k, out)| {
+                let k = layers.start + local_k;
                 let signs = |j: usize, kk: usize, row: &mut Vec<u8>| {
-                    let start = grid.vertex_index(0, j, kk);
+                    let start = grid.vertex_index(0, j, kk) - first_vertex;
                     row.clear();
                     row.extend(
                         values[start..start + nx]
@@ -85,10 +93,22 @@ impl CubeScan {
             })
             .collect();
         let active = active_per_slab.concat();
-        Self::from_parts(grid, configs, active)
+        let mut scan = Self::from_parts(grid, configs, active);
+        scan.first_cube = layers.start * slab;
+        scan
     }
 
-    /// A scan from its configuration bytes and sorted active cube ids.
+    /// The configuration byte of cube `cube` (0 outside the scanned layers).
+    #[inline]
+    pub fn config(&self, cube: usize) -> u8 {
+        cube.checked_sub(self.first_cube)
+            .and_then(|c| self.configs.get(c))
+            .copied()
+            .unwrap_or(0)
+    }
+
+    /// A scan from the configuration bytes of every cube and the sorted
+    /// active cube ids.
     pub fn from_parts(grid: &Grid, configs: Vec<u8>, active: Vec<usize>) -> Self {
         let [cx, cy, cz] = grid.cube_dims();
         let rows = cy * cz;
@@ -102,6 +122,7 @@ impl CubeScan {
         }
         Self {
             configs,
+            first_cube: 0,
             active,
             row_len,
             row_start,
@@ -149,8 +170,8 @@ impl CubeScan {
 /// settled by the algorithm notes: alpha = (sigma - s_a) / (s_b - s_a)).
 #[inline]
 pub fn edge_crossing(grid: &Grid, volume: &Volume, a: usize, b: usize, isovalue: f64) -> [f64; 3] {
-    let sa = f64::from(volume.values()[a]);
-    let sb = f64::from(volume.values()[b]);
+    let sa = f64::from(volume.at(a));
+    let sb = f64::from(volume.at(b));
     let alpha = if sb != sa {
         ((isovalue - sa) / (sb - sa)).clamp(0.0, 1.0)
     } else {

@@ -8,10 +8,19 @@ use crate::grid::Grid;
 pub const MISSING_GRADIENT_MAGNITUDE: f32 = 0.001;
 
 /// Scalars sampled at grid vertices, x fastest.
+///
+/// A volume holds either every vertex layer of its grid or a window of
+/// consecutive z layers ([`Volume::layers`]). A window keeps the whole
+/// grid's geometry, so cube ids and unit-grid coordinates in it are those of
+/// the whole grid and every computation on a cube is bit for bit the one
+/// the whole volume gives, as long as it reads only held layers: this is
+/// what blocked extraction ([`crate::blocks`]) rests on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Volume {
     grid: Grid,
     values: Vec<f32>,
+    /// The first vertex layer held (0 for a whole volume).
+    first_layer: usize,
 }
 
 impl Volume {
@@ -23,13 +32,39 @@ impl Volume {
                 expected: grid.num_vertices(),
             });
         }
-        Ok(Self { grid, values })
+        Ok(Self {
+            grid,
+            values,
+            first_layer: 0,
+        })
+    }
+
+    /// The vertex layers `first_layer..` of `grid` (at least two, within the
+    /// grid), `values` x fastest as in a whole volume.
+    pub fn layers(grid: Grid, first_layer: usize, values: Vec<f32>) -> Result<Self> {
+        let [nx, ny, nz] = grid.dims();
+        let layer = nx * ny;
+        let n = values.len() / layer;
+        if values.len() % layer != 0 || n < 2 || first_layer + n > nz {
+            return Err(Error::BadWindow {
+                first: first_layer,
+                values: values.len(),
+                layer,
+                layers: nz,
+            });
+        }
+        Ok(Self {
+            grid,
+            values,
+            first_layer,
+        })
     }
 
     pub fn grid(&self) -> &Grid {
         &self.grid
     }
 
+    /// The held values, starting with vertex [`Self::first_vertex`].
     pub fn values(&self) -> &[f32] {
         &self.values
     }
@@ -38,9 +73,38 @@ impl Volume {
         self.values
     }
 
+    /// Grid id of the first held vertex: vertex `v` is `values()[v - first_vertex()]`.
+    #[inline]
+    pub fn first_vertex(&self) -> usize {
+        self.first_layer * self.grid.dims()[0] * self.grid.dims()[1]
+    }
+
+    /// The vertex layers held.
+    pub fn layer_range(&self) -> std::ops::Range<usize> {
+        let [nx, ny, _] = self.grid.dims();
+        self.first_layer..self.first_layer + self.values.len() / (nx * ny)
+    }
+
+    /// The cube layers whose eight corners are held.
+    pub fn cube_layer_range(&self) -> std::ops::Range<usize> {
+        let l = self.layer_range();
+        l.start..l.end - 1
+    }
+
+    /// Whether every layer of the grid is held.
+    pub fn is_whole(&self) -> bool {
+        self.values.len() == self.grid.num_vertices()
+    }
+
+    /// The scalar at grid vertex `v`, which must be held.
+    #[inline]
+    pub fn at(&self, v: usize) -> f32 {
+        self.values[v - self.first_vertex()]
+    }
+
     #[inline]
     pub fn value(&self, i: usize, j: usize, k: usize) -> f32 {
-        self.values[self.grid.vertex_index(i, j, k)]
+        self.at(self.grid.vertex_index(i, j, k))
     }
 
     /// Smallest and largest scalar, or an error naming the first non-finite one.
@@ -77,7 +141,7 @@ impl Volume {
                 },
             );
         if let Some(v) = bad {
-            let [i, j, k] = self.grid.vertex_coords(v);
+            let [i, j, k] = self.grid.vertex_coords(v + self.first_vertex());
             return Err(Error::NonFiniteScalar {
                 i,
                 j,
@@ -100,7 +164,13 @@ impl Volume {
 /// alone is 1.6 GB.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gradients {
+    /// Vertex dimensions of the whole grid.
     dims: [usize; 3],
+    /// The first vertex layer stored and the vertex dimensions of what is
+    /// stored (the whole grid but for gradients of a window, see
+    /// [`Gradients::into_layers`]); every vertex outside is missing.
+    first_layer: usize,
+    stored_dims: [usize; 3],
     storage: Storage,
 }
 
@@ -138,6 +208,8 @@ impl Gradients {
         }
         Ok(Self {
             dims: grid.dims(),
+            first_layer: 0,
+            stored_dims: grid.dims(),
             storage: Storage::Dense(values),
         })
     }
@@ -156,6 +228,8 @@ impl Gradients {
         debug_assert_eq!(values.len(), present.len() * BRICK_VERTICES);
         Self {
             dims: grid.dims(),
+            first_layer: 0,
+            stored_dims: grid.dims(),
             storage: Storage::Banded {
                 bricks,
                 slot,
@@ -182,11 +256,46 @@ impl Gradients {
     /// gradients a dense copy with zero vectors outside the band.
     pub fn values(&self) -> std::borrow::Cow<'_, [[f32; 3]]> {
         match &self.storage {
-            Storage::Dense(v) => std::borrow::Cow::Borrowed(v),
-            Storage::Banded { .. } => {
-                std::borrow::Cow::Owned((0..self.len()).map(|v| self.raw(v)).collect())
+            Storage::Dense(v) if self.stored_dims == self.dims => std::borrow::Cow::Borrowed(v),
+            _ => {
+                let first = self.first_layer * self.dims[0] * self.dims[1];
+                let stored = self.stored_dims.iter().product::<usize>();
+                std::borrow::Cow::Owned(
+                    (0..self.len())
+                        .map(|v| match v.checked_sub(first) {
+                            Some(l) if l < stored => self.raw(l),
+                            _ => [0.0; 3],
+                        })
+                        .collect(),
+                )
             }
         }
+    }
+
+    /// Gradients computed on a window of `grid` (a grid of the same x and y
+    /// dimensions and as many z layers as the window) placed at vertex layer
+    /// `first_layer` of `grid`; vertices outside the window are missing.
+    pub fn into_layers(self, grid: &Grid, first_layer: usize) -> Result<Self> {
+        let d = grid.dims();
+        let s = self.stored_dims;
+        if self.first_layer != 0 || s[0] != d[0] || s[1] != d[1] || first_layer + s[2] > d[2] {
+            return Err(Error::BadWindow {
+                first: first_layer,
+                values: s[0] * s[1] * s[2],
+                layer: d[0] * d[1],
+                layers: d[2],
+            });
+        }
+        Ok(Self {
+            dims: d,
+            first_layer,
+            ..self
+        })
+    }
+
+    /// The vertex layers stored.
+    pub fn layer_range(&self) -> std::ops::Range<usize> {
+        self.first_layer..self.first_layer + self.stored_dims[2]
     }
 
     /// The stored vector at vertex `v` (zero outside the band).
@@ -195,7 +304,7 @@ impl Gradients {
         match &self.storage {
             Storage::Dense(values) => values[v],
             Storage::Banded { .. } => {
-                let [nx, ny, _] = self.dims;
+                let [nx, ny, _] = self.stored_dims;
                 let (i, r) = (v % nx, v / nx);
                 self.raw_at(v, [i, r % ny, r / ny])
             }
@@ -230,7 +339,10 @@ impl Gradients {
     /// non-finite vectors, which carry no direction).
     #[inline]
     pub fn get(&self, v: usize) -> Option<[f32; 3]> {
-        Self::present(self.raw(v))
+        let first = self.first_layer * self.dims[0] * self.dims[1];
+        let [sx, sy, sz] = self.stored_dims;
+        let local = v.checked_sub(first).filter(|&l| l < sx * sy * sz)?;
+        Self::present(self.raw(local))
     }
 
     /// [`Self::get`] for vertex `v` at grid coordinates `c` (which must be
@@ -242,7 +354,15 @@ impl Gradients {
             c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2]),
             "coordinates of another vertex"
         );
-        Self::present(self.raw_at(v, c))
+        if self.first_layer == 0 && self.stored_dims[2] == self.dims[2] {
+            return Self::present(self.raw_at(v, c));
+        }
+        let z = c[2].checked_sub(self.first_layer)?;
+        if z >= self.stored_dims[2] {
+            return None;
+        }
+        let first = self.first_layer * self.dims[0] * self.dims[1];
+        Self::present(self.raw_at(v - first, [c[0], c[1], z]))
     }
 
     #[inline]
@@ -289,5 +409,39 @@ mod tests {
         for v in 0..90 {
             assert_eq!(as_dense.get(v), g.get(v));
         }
+    }
+
+    #[test]
+    fn a_window_reads_its_layers_by_whole_grid_ids() {
+        let grid = Grid::new([3, 2, 6], [1.0; 3], [0.0; 3]).unwrap();
+        let all: Vec<f32> = (0..36).map(|v| v as f32).collect();
+        let w = Volume::layers(grid, 2, all[12..30].to_vec()).unwrap();
+        assert_eq!(w.layer_range(), 2..5);
+        assert_eq!(w.cube_layer_range(), 2..4);
+        assert!(!w.is_whole());
+        assert_eq!(w.first_vertex(), 12);
+        assert_eq!(w.at(grid.vertex_index(1, 1, 4)), 28.0);
+        assert_eq!(w.value(2, 0, 2), 14.0);
+        assert_eq!(w.range().unwrap(), (12.0, 29.0));
+        let e = Volume::layers(grid, 5, all[..12].to_vec()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a window of 12 scalars from layer 5 is not at least two whole layers of 6 vertices within the grid's 6"
+        );
+        assert!(Volume::layers(grid, 0, all[..6].to_vec()).is_err());
+
+        // Gradients of the window's own grid, placed at its layers.
+        let local = Grid::new([3, 2, 3], [1.0; 3], [0.0; 3]).unwrap();
+        let g = Gradients::new(&local, vec![[1.0, 0.0, 0.0]; 18]).unwrap();
+        let g = g.into_layers(&grid, 2).unwrap();
+        assert_eq!(g.len(), 36);
+        assert_eq!(g.layer_range(), 2..5);
+        assert_eq!(g.get(11), None);
+        assert_eq!(g.get(12), Some([1.0, 0.0, 0.0]));
+        assert_eq!(g.get_at(29, [2, 1, 4]), Some([1.0, 0.0, 0.0]));
+        assert_eq!(g.get_at(30, [0, 0, 5]), None);
+        assert_eq!(g.values().iter().filter(|v| v[0] == 1.0).count(), 18);
+        let g = Gradients::new(&local, vec![[1.0, 0.0, 0.0]; 18]).unwrap();
+        assert!(g.into_layers(&grid, 4).is_err());
     }
 }

@@ -144,11 +144,22 @@ fn solid_above_flips_every_triangle() {
     let below = run(&vol, 7.3, Method::DualMc, Inside::Below);
     let above = run(&vol, 7.3, Method::DualMc, Inside::Above);
     assert_eq!(below.triangles.len(), above.triangles.len());
-    for (a, b) in below.triangles.iter().zip(&above.triangles) {
-        let pa = [a[0], a[2], a[1]].map(|v| below.positions[v as usize]);
-        let pb = b.map(|v| above.positions[v as usize]);
-        assert_eq!(pa, pb);
-    }
+    // The same triangles turned the other way (meshes list triangles in
+    // order of their vertices, so the lists differ in order).
+    let turned = |m: &shrec::Mesh, t: [u32; 3]| {
+        let p = t.map(|v| m.positions[v as usize].map(f32::to_bits));
+        let k = (0..3).min_by_key(|&i| p[i]).unwrap();
+        [p[k], p[(k + 1) % 3], p[(k + 2) % 3]]
+    };
+    let mut a: Vec<_> = below
+        .triangles
+        .iter()
+        .map(|t| turned(&below, [t[0], t[2], t[1]]))
+        .collect();
+    let mut b: Vec<_> = above.triangles.iter().map(|&t| turned(&above, t)).collect();
+    a.sort_unstable();
+    b.sort_unstable();
+    assert_eq!(a, b);
     // A bright solid (CT-like): auto faces the triangles away from it.
     let bright = field([24, 23, 25], |p| {
         20.0 - ((p[0] - 11.3).powi(2) + (p[1] - 10.8).powi(2) + (p[2] - 11.1).powi(2)).sqrt()

@@ -26,22 +26,8 @@ pub(super) fn load_samples(
     let need = h.num_bytes;
     match h.encoding {
         DataEncoding::Raw => {
-            let bytes = match h.byte_skip {
-                ByteSkip::End => {
-                    if data.len() < need {
-                        return Err(truncated("bytes of raw data", need, data.len()));
-                    }
-                    &data[data.len() - need..]
-                }
-                ByteSkip::Bytes(skip) => {
-                    let available = data.len().saturating_sub(skip);
-                    if available < need {
-                        return Err(truncated(raw_unit(skip), need, available));
-                    }
-                    &data[skip..skip + need]
-                }
-            };
-            Ok(convert(bytes, h.scalar_type, h.endian))
+            let start = raw_start(h, data.len() as u64)? as usize;
+            Ok(convert(&data[start..start + need], h.scalar_type, h.endian))
         }
         DataEncoding::Gzip => {
             let skip = byte_skip(h);
@@ -69,8 +55,34 @@ pub(super) fn load_samples(
     }
 }
 
+/// Where the samples of raw data start in `data_len` bytes of data (after the
+/// line skip), or the truncation error when the data cannot hold them. The
+/// slab reader asks this of a file's length, so both readers reject the same
+/// short files with the same message.
+pub(super) fn raw_start(h: &Header, data_len: u64) -> Result<u64, NrrdError> {
+    let need = h.num_bytes as u64;
+    // Lengths beyond usize only arise for files the slab reader never maps
+    // into memory; the messages saturate rather than wrap.
+    let shown = |n: u64| usize::try_from(n).unwrap_or(usize::MAX);
+    match h.byte_skip {
+        ByteSkip::End => {
+            if data_len < need {
+                return Err(truncated("bytes of raw data", h.num_bytes, shown(data_len)));
+            }
+            Ok(data_len - need)
+        }
+        ByteSkip::Bytes(skip) => {
+            let available = data_len.saturating_sub(skip as u64);
+            if available < need {
+                return Err(truncated(raw_unit(skip), h.num_bytes, shown(available)));
+            }
+            Ok(skip as u64)
+        }
+    }
+}
+
 /// Only raw encoding allows `byte skip: -1`, and the header checks that.
-fn byte_skip(h: &Header) -> usize {
+pub(super) fn byte_skip(h: &Header) -> usize {
     match h.byte_skip {
         ByteSkip::Bytes(n) => n,
         ByteSkip::End => 0,
@@ -85,7 +97,7 @@ fn raw_unit(skip: usize) -> &'static str {
     }
 }
 
-fn truncated(unit: &'static str, expected: usize, found: usize) -> NrrdError {
+pub(super) fn truncated(unit: &'static str, expected: usize, found: usize) -> NrrdError {
     NrrdError::Truncated {
         unit,
         expected,
@@ -94,24 +106,36 @@ fn truncated(unit: &'static str, expected: usize, found: usize) -> NrrdError {
 }
 
 fn read_data_file(name: &str, base_dir: Option<&Path>) -> Result<Vec<u8>, NrrdError> {
+    let path = data_file_path(name, base_dir)?;
+    std::fs::read(&path).map_err(|source| data_file_error(name, &path, source))
+}
+
+/// The detached data file `name`, resolved against `base_dir`, once it is
+/// known to be a regular file. Shared with the slab reader so that both
+/// readers find the same file and refuse the same non-files.
+pub(super) fn data_file_path(name: &str, base_dir: Option<&Path>) -> Result<PathBuf, NrrdError> {
     let path = match base_dir {
         Some(dir) if Path::new(name).is_relative() => dir.join(name),
         _ => PathBuf::from(name),
     };
-    let fail = |source: io::Error| NrrdError::DataFile {
-        name: name.to_string(),
-        path: path.clone(),
-        source,
-    };
     // Devices and pipes could hand out data without end; a data file is a file.
-    let meta = std::fs::metadata(&path).map_err(fail)?;
+    let meta = std::fs::metadata(&path).map_err(|e| data_file_error(name, &path, e))?;
     if !meta.is_file() {
-        return Err(fail(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            "not a regular file",
-        )));
+        return Err(data_file_error(
+            name,
+            &path,
+            io::Error::new(io::ErrorKind::InvalidInput, "not a regular file"),
+        ));
     }
-    std::fs::read(&path).map_err(fail)
+    Ok(path)
+}
+
+pub(super) fn data_file_error(name: &str, path: &Path, source: io::Error) -> NrrdError {
+    NrrdError::DataFile {
+        name: name.to_string(),
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn skip_lines(data: &[u8], lines: usize) -> Result<&[u8], NrrdError> {
@@ -119,14 +143,16 @@ fn skip_lines(data: &[u8], lines: usize) -> Result<&[u8], NrrdError> {
     for done in 0..lines {
         match rest.iter().position(|&b| b == b'\n') {
             Some(n) => rest = &rest[n + 1..],
-            None => {
-                return Err(NrrdError::Data(format!(
-                    "line skip {lines} goes past the end of the data, which has {done} lines"
-                )))
-            }
+            None => return Err(line_skip_error(lines, done)),
         }
     }
     Ok(rest)
+}
+
+pub(super) fn line_skip_error(lines: usize, found: usize) -> NrrdError {
+    NrrdError::Data(format!(
+        "line skip {lines} goes past the end of the data, which has {found} lines"
+    ))
 }
 
 /// Decompresses at least `skip + need` bytes. One byte more is asked for so
@@ -158,10 +184,7 @@ fn gunzip(data: &[u8], skip: usize, need: usize) -> Result<Vec<u8>, NrrdError> {
 
 fn unhex(data: &[u8], skip: usize, need: usize) -> Result<Vec<u8>, NrrdError> {
     let total = skip.saturating_add(need);
-    // Two digits per byte: fail before allocating when the text cannot hold them.
-    if data.len() / 2 < total {
-        return Err(truncated("bytes of hex data", total, data.len() / 2));
-    }
+    check_hex_length(data.len() as u64, total)?;
     let mut out = Vec::with_capacity(total);
     let mut high: Option<u8> = None;
     for (pos, &c) in data.iter().enumerate() {
@@ -171,12 +194,7 @@ fn unhex(data: &[u8], skip: usize, need: usize) -> Result<Vec<u8>, NrrdError> {
         if c.is_ascii_whitespace() {
             continue;
         }
-        let digit = (c as char).to_digit(16).ok_or_else(|| {
-            NrrdError::Data(format!(
-                "hex data has {:?}, not a hex digit, at byte {pos}",
-                c as char
-            ))
-        })? as u8;
+        let digit = hex_digit(c, pos)?;
         match high.take() {
             Some(h) => out.push(h << 4 | digit),
             None => high = Some(digit),
@@ -188,23 +206,53 @@ fn unhex(data: &[u8], skip: usize, need: usize) -> Result<Vec<u8>, NrrdError> {
     Ok(out)
 }
 
+/// Two digits per byte: fails before anything is allocated or decoded when
+/// `text_len` bytes of hex text cannot hold `total` bytes.
+pub(super) fn check_hex_length(text_len: u64, total: usize) -> Result<(), NrrdError> {
+    let most = text_len / 2;
+    if most < total as u64 {
+        return Err(truncated("bytes of hex data", total, most as usize));
+    }
+    Ok(())
+}
+
+/// The value of hex digit `c` found at byte `pos` of the data.
+pub(super) fn hex_digit(c: u8, pos: usize) -> Result<u8, NrrdError> {
+    match (c as char).to_digit(16) {
+        Some(d) => Ok(d as u8),
+        None => Err(NrrdError::Data(format!(
+            "hex data has {:?}, not a hex digit, at byte {pos}",
+            c as char
+        ))),
+    }
+}
+
+/// What separates ascii values.
+pub(super) fn is_ascii_separator(b: u8) -> bool {
+    b.is_ascii_whitespace() || b == b','
+}
+
+/// Ascii value number `index` (from 0) of the data, as `f32`.
+pub(super) fn ascii_value(token: &[u8], index: usize) -> Result<f32, NrrdError> {
+    let s = std::str::from_utf8(token).ok();
+    let v = s.and_then(parse_f64).ok_or_else(|| {
+        NrrdError::Data(format!(
+            "ascii value {index} {:?} is not a number",
+            String::from_utf8_lossy(token)
+        ))
+    })?;
+    Ok(v as f32)
+}
+
 fn parse_ascii(text: &[u8], count: usize) -> Result<Vec<f32>, NrrdError> {
     // Each value takes a character and a separator (but the last).
     let most = text.len() / 2 + 1;
     let mut values = Vec::with_capacity(count.min(most));
     let tokens = text
-        .split(|&b| b.is_ascii_whitespace() || b == b',')
+        .split(|&b| is_ascii_separator(b))
         .filter(|t| !t.is_empty());
     for token in tokens.take(count) {
-        let s = std::str::from_utf8(token).ok();
-        let v = s.and_then(parse_f64).ok_or_else(|| {
-            NrrdError::Data(format!(
-                "ascii value {} {:?} is not a number",
-                values.len(),
-                String::from_utf8_lossy(token)
-            ))
-        })?;
-        values.push(v as f32);
+        values.push(ascii_value(token, values.len())?);
     }
     if values.len() < count {
         return Err(truncated("ascii values", count, values.len()));
@@ -221,25 +269,33 @@ fn array<const N: usize>(chunk: &[u8]) -> [u8; N] {
 }
 
 /// Samples as `f32`. `bytes` holds a whole number of samples.
-fn convert(bytes: &[u8], ty: ScalarType, endian: Endian) -> Vec<f32> {
+pub(super) fn convert(bytes: &[u8], ty: ScalarType, endian: Endian) -> Vec<f32> {
+    let mut out = Vec::with_capacity(bytes.len() / ty.size_bytes());
+    convert_into(bytes, ty, endian, &mut out);
+    out
+}
+
+/// [`convert`] appending to `out`, for the slab reader, which converts its
+/// layers a bounded chunk at a time with the very same conversions.
+pub(super) fn convert_into(bytes: &[u8], ty: ScalarType, endian: Endian, out: &mut Vec<f32>) {
     macro_rules! conv {
         ($t:ty, $to_f32:expr) => {{
             const N: usize = std::mem::size_of::<$t>();
             let to_f32 = $to_f32;
             let chunks = bytes.chunks_exact(N);
             match endian {
-                Endian::Little => chunks
-                    .map(|c| to_f32(<$t>::from_le_bytes(array::<N>(c))))
-                    .collect(),
-                Endian::Big => chunks
-                    .map(|c| to_f32(<$t>::from_be_bytes(array::<N>(c))))
-                    .collect(),
+                Endian::Little => {
+                    out.extend(chunks.map(|c| to_f32(<$t>::from_le_bytes(array::<N>(c)))))
+                }
+                Endian::Big => {
+                    out.extend(chunks.map(|c| to_f32(<$t>::from_be_bytes(array::<N>(c)))))
+                }
             }
         }};
     }
     match ty {
-        ScalarType::Int8 => bytes.iter().map(|&b| b as i8 as f32).collect(),
-        ScalarType::UInt8 => bytes.iter().map(|&b| b as f32).collect(),
+        ScalarType::Int8 => out.extend(bytes.iter().map(|&b| b as i8 as f32)),
+        ScalarType::UInt8 => out.extend(bytes.iter().map(|&b| b as f32)),
         ScalarType::Int16 => conv!(i16, |x: i16| x as f32),
         ScalarType::UInt16 => conv!(u16, |x: u16| x as f32),
         ScalarType::Int32 => conv!(i32, |x: i32| x as f32),

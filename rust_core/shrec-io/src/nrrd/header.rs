@@ -250,6 +250,23 @@ pub(super) fn parse(bytes: &[u8]) -> Result<Header, NrrdError> {
     build(&fields, key_values, data_offset)
 }
 
+/// The length of the header at the start of `bytes` up to and including its
+/// blank line, or `None` while `bytes` (the beginning of a file) holds no
+/// complete blank line. [`parse`] reads nothing beyond that line, so a reader
+/// that streams the data can stop reading there and still parse exactly what
+/// the whole-file readers parse.
+pub(super) fn attached_header_len(bytes: &[u8]) -> Option<usize> {
+    let mut lines = Lines { bytes, pos: 0 };
+    lines.next_line()?;
+    loop {
+        let line = lines.next_line()?;
+        // A final `\r` whose `\n` has not been read yet is not a blank line.
+        if line.is_empty() && bytes[lines.pos - 1] == b'\n' {
+            return Some(lines.pos);
+        }
+    }
+}
+
 struct Lines<'a> {
     bytes: &'a [u8],
     pos: usize,
@@ -271,7 +288,10 @@ impl<'a> Lines<'a> {
     }
 }
 
-fn check_magic(first: &[u8]) -> Result<(), NrrdError> {
+/// Checks the first line (without its line end). Public to the slab reader so
+/// that it can refuse a file that is not NRRD before reading on to look for
+/// the end of a header that is not there.
+pub(super) fn check_magic(first: &[u8]) -> Result<(), NrrdError> {
     let shown = || {
         let mut s: String = String::from_utf8_lossy(first).chars().take(40).collect();
         if first.len() > 40 {
@@ -871,13 +891,18 @@ impl Geometry {
     }
 
     /// Reverses `values` (x fastest) along every axis with a negative step, to
-    /// match [`Geometry::grid`].
+    /// match [`Geometry::grid`]. `values` may be any whole number of layers,
+    /// so that the slab reader can mirror the file layers that
+    /// [`Geometry::file_layers`] names as the whole-file reader mirrors the
+    /// volume.
     pub(super) fn unflip(&self, values: Vec<f32>) -> Vec<f32> {
         let flip = self.steps.map(|s| s < 0.0);
         if !flip.iter().any(|&f| f) {
             return values;
         }
-        let [nx, ny, nz] = self.dims;
+        let [nx, ny, _] = self.dims;
+        // Sizes are at least 1, so the layer is never empty.
+        let nz = values.len() / (nx * ny).max(1);
         let mut out = Vec::with_capacity(values.len());
         for k in 0..nz {
             let sk = if flip[2] { nz - 1 - k } else { k };
@@ -893,6 +918,17 @@ impl Geometry {
             }
         }
         out
+    }
+
+    /// The file layers that hold grid layers `z0..z1`: the same ones, unless z
+    /// has a negative step and the grid runs through the file backwards.
+    pub(super) fn file_layers(&self, z0: usize, z1: usize) -> (usize, usize) {
+        let nz = self.dims[2];
+        if self.steps[2] < 0.0 {
+            (nz - z1, nz - z0)
+        } else {
+            (z0, z1)
+        }
     }
 }
 

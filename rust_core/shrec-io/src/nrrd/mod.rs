@@ -38,9 +38,13 @@
 //!
 //! Nothing is allocated from a header's claimed size before the data are known
 //! to hold that many bytes, and no input makes the reader panic.
+//!
+//! [`NrrdSlabReader`] reads the same files a few z layers at a time, for
+//! volumes that do not fit in memory.
 
 mod decode;
 mod header;
+mod slab;
 mod write;
 
 use std::fmt;
@@ -50,6 +54,7 @@ use std::str::FromStr;
 
 use shrec::{Gradients, Grid, Volume};
 
+pub use slab::NrrdSlabReader;
 pub use write::{write_detached, write_gradient_volume, write_scalar_data, write_scalar_volume};
 
 /// Sample types of NRRD files that shrec reads and writes.
@@ -325,6 +330,31 @@ pub enum NrrdError {
         expected: usize,
         found: usize,
     },
+    /// Data of a [`NrrdSlabReader`] that end inside the layers asked for.
+    /// Counts start at the first sample (after line and byte skips) and are
+    /// in bytes, or in values for ascii data.
+    #[error(
+        "NRRD data: the {data} end after {found} {unit}, but layers {z0}..{z1} need {expected}: \
+         the data are truncated"
+    )]
+    LayersTruncated {
+        data: &'static str,
+        unit: &'static str,
+        z0: usize,
+        z1: usize,
+        expected: u64,
+        found: u64,
+    },
+    /// Layers asked of a [`NrrdSlabReader`] that are empty or beyond the volume.
+    #[error("layers {z0}..{z1} requested from a volume of {layers} layers")]
+    LayerRange { z0: usize, z1: usize, layers: usize },
+    /// Scalar layers asked of a gradient file, or gradient layers of a scalar
+    /// file.
+    #[error("{requested} layers requested from a {found} volume; use read_{found}_layers")]
+    WrongVolumeKind {
+        requested: &'static str,
+        found: &'static str,
+    },
     #[error("NRRD data: the gzip stream is corrupt: {0}")]
     Gzip(io::Error),
     /// Malformed ascii or hex data.
@@ -353,20 +383,7 @@ pub fn read_gradient_volume(path: &Path) -> Result<GradientFile, NrrdError> {
 /// `None`.
 pub fn parse_scalar_volume(bytes: &[u8], base_dir: Option<&Path>) -> Result<ScalarFile, NrrdError> {
     let header = header::parse(bytes)?;
-    if header.dimension != 3 {
-        let hint = if header.dimension == 4 {
-            " (a 4-axis file with sizes 3 X Y Z is a gradient volume)"
-        } else {
-            ""
-        };
-        return Err(NrrdError::Header(format!(
-            "dimension is {}, expected 3 for a scalar volume{hint}",
-            header.dimension
-        )));
-    }
-    header.check_kinds(false)?;
-    let geometry = header.spatial_geometry(0)?;
-    let grid = geometry.grid(true)?;
+    let (geometry, grid) = scalar_layout(&header)?;
     let samples = decode::load_samples(&header, bytes, base_dir)?;
     let values = geometry.unflip(samples);
     let volume = Volume::new(grid, values)?;
@@ -384,6 +401,43 @@ pub fn parse_gradient_volume(
     base_dir: Option<&Path>,
 ) -> Result<GradientFile, NrrdError> {
     let header = header::parse(bytes)?;
+    let (_, grid) = gradient_layout(&header)?;
+    let samples = decode::load_samples(&header, bytes, base_dir)?;
+    let vectors: Vec<[f32; 3]> = samples
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    let gradients = Gradients::new(&grid, vectors)?;
+    Ok(GradientFile {
+        grid,
+        gradients,
+        scalar_type: header.scalar_type,
+        key_values: header.key_values,
+    })
+}
+
+/// The checks that make a header a scalar volume, and its geometry. Shared
+/// with the slab reader so that both readers accept the same files.
+fn scalar_layout(header: &header::Header) -> Result<(header::Geometry, Grid), NrrdError> {
+    if header.dimension != 3 {
+        let hint = if header.dimension == 4 {
+            " (a 4-axis file with sizes 3 X Y Z is a gradient volume)"
+        } else {
+            ""
+        };
+        return Err(NrrdError::Header(format!(
+            "dimension is {}, expected 3 for a scalar volume{hint}",
+            header.dimension
+        )));
+    }
+    header.check_kinds(false)?;
+    let geometry = header.spatial_geometry(0)?;
+    let grid = geometry.grid(true)?;
+    Ok((geometry, grid))
+}
+
+/// [`scalar_layout`] for gradient volumes.
+fn gradient_layout(header: &header::Header) -> Result<(header::Geometry, Grid), NrrdError> {
     if header.dimension != 4 {
         return Err(NrrdError::Header(format!(
             "dimension is {}, expected 4 for a gradient volume (sizes 3 X Y Z)",
@@ -399,18 +453,7 @@ pub fn parse_gradient_volume(
     header.check_kinds(true)?;
     let geometry = header.spatial_geometry(1)?;
     let grid = geometry.grid(false)?;
-    let samples = decode::load_samples(&header, bytes, base_dir)?;
-    let vectors: Vec<[f32; 3]> = samples
-        .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
-    let gradients = Gradients::new(&grid, vectors)?;
-    Ok(GradientFile {
-        grid,
-        gradients,
-        scalar_type: header.scalar_type,
-        key_values: header.key_values,
-    })
+    Ok((geometry, grid))
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, NrrdError> {

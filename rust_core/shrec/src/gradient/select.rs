@@ -44,6 +44,7 @@
 use crate::cube::{corner_offset, edge_corners};
 use crate::error::{Error, Result};
 use crate::grid::Grid;
+use crate::scan::CubeScan;
 use crate::volume::{Gradients, Volume};
 
 /// The neighbourhood size for exact gradients (section 11: "If correct
@@ -142,10 +143,10 @@ pub struct GradientSelector<'a> {
     marks: Vec<u8>,
     /// Flood fill work list of subgrid-local indices.
     stack: Vec<usize>,
-    /// The configuration byte of every cube at this isovalue, when known
-    /// ([`crate::scan::CubeScan::configs`]): the active edges of a cube are
+    /// The active-cube scan of this volume at this isovalue, when known
+    /// ([`crate::scan::CubeScan::config`]): the active edges of a cube are
     /// then read from its byte instead of from eight scalars.
-    configs: Option<&'a [u8]>,
+    scan: Option<&'a CubeScan>,
 }
 
 impl<'a> GradientSelector<'a> {
@@ -181,17 +182,14 @@ impl<'a> GradientSelector<'a> {
             candidates: Vec::with_capacity(subgrid_vertices.max(64)),
             marks: vec![UNSEEN; subgrid_vertices],
             stack: Vec::with_capacity(subgrid_vertices),
-            configs: None,
+            scan: None,
         })
     }
 
-    /// Read active edges from the scan's configuration bytes, which must be
-    /// those of this volume at this isovalue (bit c set when corner c is at
-    /// or above it); ignored when their length is not the grid's cube count.
-    pub fn with_cube_configs(mut self, configs: &'a [u8]) -> Self {
-        if configs.len() == self.volume.grid().num_cubes() {
-            self.configs = Some(configs);
-        }
+    /// Read active edges from the configuration bytes of `scan`, which must
+    /// be this volume's at this isovalue.
+    pub fn with_scan(mut self, scan: &'a CubeScan) -> Self {
+        self.scan = Some(scan);
         self
     }
 
@@ -225,12 +223,12 @@ impl<'a> GradientSelector<'a> {
         let grid = self.volume.grid();
         let c = grid.cube_coords(cube);
         self.candidates.clear();
-        let (volume, isovalue, configs) = (self.volume, self.isovalue, self.configs);
+        let (volume, isovalue, scan) = (self.volume, self.isovalue, self.scan);
         let candidates = &mut self.candidates;
-        let mut push = |n: [usize; 3]| match configs {
-            Some(cfg) => push_active_edge_endpoints_of(
+        let mut push = |n: [usize; 3]| match scan {
+            Some(scan) => push_active_edge_endpoints_of(
                 grid,
-                cfg[grid.cube_index(n[0], n[1], n[2])],
+                scan.config(grid.cube_index(n[0], n[1], n[2])),
                 n,
                 candidates,
             ),
@@ -275,12 +273,12 @@ impl<'a> GradientSelector<'a> {
             candidates,
             marks,
             stack,
-            configs: _,
+            scan: _,
         } = self;
         let (volume, gradients, isovalue) = (*volume, *gradients, *isovalue);
         let grid = volume.grid();
         let c = grid.cube_coords(cube);
-        let sub = Subgrid::around(grid, c, (*k - 1) / 2);
+        let sub = Subgrid::around(volume, c, (*k - 1) / 2);
         let marks = &mut marks[..sub.num_vertices()];
         marks.fill(UNSEEN);
         stack.clear();
@@ -359,11 +357,16 @@ struct Subgrid {
 }
 
 impl Subgrid {
-    /// The cubes within `r` of cube `c` along every axis, as vertices.
-    fn around(grid: &Grid, c: [usize; 3], r: usize) -> Self {
+    /// The cubes within `r` of cube `c` along every axis, as vertices, cut
+    /// by the grid's ends and by a window's held layers.
+    fn around(volume: &Volume, c: [usize; 3], r: usize) -> Self {
+        let grid = volume.grid();
         let dims = grid.dims();
-        let lo: [usize; 3] = std::array::from_fn(|a| c[a].saturating_sub(r));
-        let n: [usize; 3] = std::array::from_fn(|a| (c[a] + 1 + r).min(dims[a] - 1) + 1 - lo[a]);
+        let layers = volume.layer_range();
+        let first = [0, 0, layers.start];
+        let last = [dims[0] - 1, dims[1] - 1, layers.end - 1];
+        let lo: [usize; 3] = std::array::from_fn(|a| c[a].saturating_sub(r).max(first[a]));
+        let n: [usize; 3] = std::array::from_fn(|a| (c[a] + 1 + r).min(last[a]) + 1 - lo[a]);
         Self {
             lo,
             n,
@@ -411,8 +414,7 @@ impl Subgrid {
     /// Section 9's first test, read on the subgrid's own edges so that the
     /// selection depends on nothing outside the k x k x k subgrid.
     fn ends_active_edge(&self, volume: &Volume, isovalue: f64, p: [usize; 3]) -> bool {
-        let values = volume.values();
-        let positive = |q: [usize; 3]| f64::from(values[self.global(q)]) >= isovalue;
+        let positive = |q: [usize; 3]| f64::from(volume.at(self.global(q))) >= isovalue;
         let sign = positive(p);
         (0..3).any(|axis| {
             self.axis_neighbours(p, axis)
@@ -452,7 +454,7 @@ pub fn plane_at(
             f64::from(g[1]) * s[1],
             f64::from(g[2]) * s[2],
         ],
-        offset: f64::from(volume.values()[v]) - isovalue,
+        offset: f64::from(volume.at(v)) - isovalue,
     })
 }
 
@@ -483,14 +485,16 @@ fn push_active_edge_endpoints_of(grid: &Grid, config: u8, c: [usize; 3], out: &m
 /// isovalue and the other at or above it (section 9's first test).
 fn push_active_edge_endpoints(volume: &Volume, isovalue: f64, c: [usize; 3], out: &mut Vec<usize>) {
     let grid = volume.grid();
-    let values = volume.values();
+    if !volume.cube_layer_range().contains(&c[2]) {
+        return;
+    }
     let base = grid.vertex_index(c[0], c[1], c[2]);
     let s = grid.vertex_strides();
     // The cube's configuration byte, as the active-cube scan makes it.
     let config = (0..8).fold(0u8, |config, corner| {
         let o = corner_offset(corner);
         let v = base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2];
-        config | (u8::from(f64::from(values[v]) >= isovalue) << corner)
+        config | (u8::from(f64::from(volume.at(v)) >= isovalue) << corner)
     });
     push_active_edge_endpoints_of(grid, config, c, out);
 }

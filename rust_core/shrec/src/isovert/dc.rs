@@ -39,7 +39,7 @@ pub fn dual_contouring_positions(
                 let selector =
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
                         .ok()
-                        .map(|s| s.with_cube_configs(&scan.configs));
+                        .map(|s| s.with_scan(scan));
                 (selector, Vec::new())
             },
             |(selector, planes), a| {

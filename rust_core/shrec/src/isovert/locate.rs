@@ -41,7 +41,7 @@ pub fn compute_isovertices(
                 let selector =
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
                         .ok()
-                        .map(|s| s.with_cube_configs(&scan.configs));
+                        .map(|s| s.with_scan(scan));
                 (selector, Vec::new())
             },
             |(selector, planes), &cube| {
@@ -357,8 +357,11 @@ pub fn locate_from_planes(
 /// active.
 pub(crate) fn cube_centroid(volume: &Volume, cube: usize, isovalue: f64) -> [f64; 3] {
     let grid = volume.grid();
-    let values = volume.values();
     let c = grid.cube_coords(cube);
+    // A cube past a window's last layers reads as one without crossings.
+    if !volume.cube_layer_range().contains(&c[2]) {
+        return c.map(|x| x as f64 + super::HALF_CUBE);
+    }
     let s = grid.vertex_strides();
     let base = grid.vertex_index(c[0], c[1], c[2]);
     let mut sum = [0.0f64; 3];
@@ -368,8 +371,8 @@ pub(crate) fn cube_centroid(volume: &Volume, cube: usize, isovalue: f64) -> [f64
         let (oa, ob) = (corner_offset(lo), corner_offset(hi));
         let va = base + oa[0] * s[0] + oa[1] * s[1] + oa[2] * s[2];
         let vb = base + ob[0] * s[0] + ob[1] * s[1] + ob[2] * s[2];
-        let sa = f64::from(values[va]);
-        let sb = f64::from(values[vb]);
+        let sa = f64::from(volume.at(va));
+        let sb = f64::from(volume.at(vb));
         if (sa >= isovalue) == (sb >= isovalue) {
             continue;
         }

@@ -154,7 +154,7 @@ impl Merger<'_> {
         if self.num_vertices(a) < 2 || self.per_vertex {
             return Ok(());
         }
-        let config = self.input.scan.configs[self.input.scan.active[a as usize]];
+        let config = self.input.scan.config(self.input.scan.active[a as usize]);
         for f in 0..6 {
             if !facet_is_ambiguous(config, f) {
                 continue;

@@ -1,0 +1,595 @@
+//! Blocked extraction: the grid cut into slabs of cube layers along z, each
+//! extracted from a window that adds ghost layers on both sides, the slabs'
+//! triangles stitched into the mesh the whole grid gives, byte for byte.
+//!
+//! ```text
+//!   z ^        window of block b          (read: core + halo on each side)
+//!     |   +---------------------------+   <- ze + halo
+//!     |   |  halo: computed, dropped   |
+//!     |   +---------------------------+   <- ze
+//!     |   |  core: triangles kept      |
+//!     |   +---------------------------+   <- zb
+//!     |   |  halo: computed, dropped   |
+//!     |   +---------------------------+   <- zb - halo
+//! ```
+//!
+//! Why it gives the whole grid's mesh: a window ([`Volume::layers`]) keeps
+//! the whole grid's geometry, so cube ids, vertex keys and unit-grid
+//! coordinates are those of the whole grid, and every stage computes the
+//! same bits for a cube whose inputs lie in the window. Every stage reads a
+//! bounded neighbourhood (the gradient subgrid of section 9, the selection
+//! and merge neighbourhoods of sections 7 and 8, the repairs' vertex stars);
+//! only cubes near the window's cut ends see the cut, and their effect
+//! reaches a bounded distance. A block keeps the triangles it owns: those
+//! whose smallest vertex key (see [`crate::extract`]) lies in a cube of its
+//! core. Because the whole grid's mesh lists triangles sorted by their keys,
+//! the blocks' triangles in block order are the whole grid's.
+//!
+//! The algorithm's reach is bounded but not tiny (its stages chain), so the
+//! halo is checked, not assumed: each block also computes the triangles
+//! owned by the first `halo / 2` layers of its neighbours' cores, and the
+//! vertices two blocks both use must agree bit for bit. A disagreement means
+//! the halo was too narrow for this volume; the extraction starts again with
+//! twice the halo, up to [`MAX_HALO`], and fails with a message after that.
+
+use crate::error::{Error, Result};
+use crate::extract::{canonical_triangle, extract_window, Extraction, Method, Params, Stats};
+use crate::gradient::{central_differences, reliable_gradients_for_extraction, ReliableParams};
+use crate::grid::Grid;
+use crate::mesh::{FeatureKind, Mesh};
+use crate::orientation::Inside;
+use crate::progress::Progress;
+use crate::scan::CubeScan;
+use crate::volume::{Gradients, Volume, BRICK};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Ghost cube layers on each side of a block unless asked otherwise: twice
+/// the widest seam disagreement seen on the benchmark families, the CT
+/// volumes and the Cranium with halos from 2 layers up (docs/benchmark/speed.md).
+pub const DEFAULT_HALO: usize = 16;
+
+/// The widest halo tried before giving up.
+pub const MAX_HALO: usize = 64;
+
+/// Working memory per held vertex of a window, measured (peak resident
+/// memory against window size on a 512^3 TwoCubes volume with reliable
+/// gradients, docs/benchmark/speed.md): the scalars, the configuration
+/// bytes of two scans (the gradient estimator's and the extraction's), read
+/// buffers and the allocator's slack.
+pub const BYTES_PER_HELD_VERTEX: usize = 14;
+
+/// Working memory per held vertex for gradients read from a file: dense
+/// while the window is extracted.
+pub const BYTES_PER_READ_GRADIENT: usize = 12;
+
+/// Working memory per active cube of a window through all stages
+/// (locations, selection, merge state, dual vertices, quadrilaterals,
+/// triangles and the repairs' maps), measured on the 200^3 Flange.
+pub const BYTES_PER_ACTIVE_CUBE: usize = 1000;
+
+/// Memory of the stitched mesh per output triangle (three 8-byte keys while
+/// blocks run, 12 bytes in the final mesh) and vertex (key, position, kind).
+const BYTES_PER_OUTPUT_TRIANGLE: usize = 24 + 12;
+const BYTES_PER_OUTPUT_VERTEX: usize = 8 + 12 + 1 + 16;
+
+/// How the grid is cut.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BlockParams {
+    /// Cube layers each block owns; 0 chooses them from `max_memory` (and
+    /// takes the whole grid as one block when that is 0 too).
+    pub layers: usize,
+    /// Ghost cube layers read on each side of a block.
+    pub halo: usize,
+    /// Memory budget in bytes for the blocks' working sets and the stitched
+    /// mesh; 0 for none.
+    pub max_memory: usize,
+}
+
+impl Default for BlockParams {
+    fn default() -> Self {
+        Self {
+            layers: 0,
+            halo: DEFAULT_HALO,
+            max_memory: 0,
+        }
+    }
+}
+
+/// Where blocked extraction reads vertex layers of scalars.
+pub trait LayerSource {
+    /// The whole grid.
+    fn grid(&self) -> Grid;
+    /// Vertex layers `z0..z1`, x fastest; the error is shown to the user.
+    fn scalars(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<f32>, String>;
+}
+
+/// Where blocked extraction reads vertex layers of gradients.
+pub trait GradientLayerSource {
+    /// Gradient layers `z0..z1`, x fastest; the error is shown to the user.
+    fn gradients(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<[f32; 3]>, String>;
+}
+
+/// The gradients of a blocked extraction.
+#[allow(missing_debug_implementations)]
+pub enum BlockGradients<'a> {
+    /// None (Dual Marching Cubes).
+    None,
+    /// Read from a source layer by layer.
+    Layers(&'a mut dyn GradientLayerSource),
+    /// Reliable gradients from the scalars (section 11) near the surface.
+    Reliable(ReliableParams),
+    /// Central differences of the scalars.
+    Central,
+}
+
+/// A whole volume (and its gradients) as a layer source, for tests and for
+/// hosts that hold the volume but want blocked memory use downstream.
+#[derive(Debug, Clone, Copy)]
+pub struct VolumeLayers<'a> {
+    pub volume: &'a Volume,
+    pub gradients: Option<&'a Gradients>,
+}
+
+impl LayerSource for VolumeLayers<'_> {
+    fn grid(&self) -> Grid {
+        *self.volume.grid()
+    }
+    fn scalars(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<f32>, String> {
+        let layer = self.volume.grid().dims()[0] * self.volume.grid().dims()[1];
+        let first = self.volume.first_vertex();
+        let values = self.volume.values();
+        (z0 * layer)
+            .checked_sub(first)
+            .and_then(|a| values.get(a..z1 * layer - first))
+            .map(<[f32]>::to_vec)
+            .ok_or_else(|| format!("layers {z0}..{z1} are not held"))
+    }
+}
+
+impl GradientLayerSource for VolumeLayers<'_> {
+    fn gradients(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<[f32; 3]>, String> {
+        let g = self.gradients.ok_or("no gradients")?;
+        let layer = self.volume.grid().dims()[0] * self.volume.grid().dims()[1];
+        Ok((z0 * layer..z1 * layer)
+            .map(|v| g.get(v).unwrap_or([0.0; 3]))
+            .collect())
+    }
+}
+
+/// What the first pass over the layers finds.
+struct Survey {
+    range: (f32, f32),
+    /// Active cubes per cube layer.
+    active_per_layer: Vec<usize>,
+    inside: Inside,
+}
+
+/// One block: its core cube layers and the cube layers of its window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Block {
+    core: (usize, usize),
+    window: (usize, usize),
+}
+
+/// Extract the isosurface block by block; the mesh is the one
+/// [`crate::extract`] gives for the whole volume, byte for byte. Fails like
+/// [`crate::extract`] on bad input, with [`Error::NotDual`] for Marching
+/// Cubes, with [`Error::MemoryBudget`] when even the thinnest block does not
+/// fit the budget, and with [`Error::BlockSeam`] when blocks disagree even
+/// with a halo of [`MAX_HALO`] layers.
+pub fn extract_blocked(
+    source: &mut dyn LayerSource,
+    mut gradients: BlockGradients,
+    params: &Params,
+    blocks: &BlockParams,
+    progress: &mut dyn Progress,
+) -> Result<Extraction> {
+    let start = Instant::now();
+    if params.method == Method::Mc {
+        return Err(Error::NotDual { method: "mc" });
+    }
+    if params.method.needs_gradients() && matches!(gradients, BlockGradients::None) {
+        return Err(Error::MissingGradients {
+            method: params.method.name(),
+        });
+    }
+    let iso = params.isovalue;
+    if !iso.is_finite() {
+        return Err(Error::NonFiniteIsovalue { value: iso });
+    }
+    let grid = source.grid();
+    let survey = survey(source, &grid, iso, blocks, progress)?;
+    let (lo, hi) = survey.range;
+    if iso < f64::from(lo) || iso > f64::from(hi) {
+        return Err(Error::IsovalueOutOfRange {
+            value: iso,
+            min: f64::from(lo),
+            max: f64::from(hi),
+        });
+    }
+    let active: usize = survey.active_per_layer.iter().sum();
+    if active == 0 {
+        return Err(Error::EmptySurface { value: iso });
+    }
+    let params = Params {
+        inside: params.inside.resolve_counts(survey.inside),
+        ..params.clone()
+    };
+    let survey_seconds = start.elapsed().as_secs_f64();
+    let mut halo = blocks.halo.max(1);
+    loop {
+        let per_vertex = BYTES_PER_HELD_VERTEX
+            + if matches!(gradients, BlockGradients::Layers(_)) {
+                BYTES_PER_READ_GRADIENT
+            } else {
+                0
+            };
+        let plan = plan(&grid, &survey.active_per_layer, blocks, halo, per_vertex)?;
+        match run_blocks(
+            source,
+            &mut gradients,
+            &grid,
+            &params,
+            &plan,
+            halo,
+            progress,
+        ) {
+            Ok((mesh, mut stats)) => {
+                if mesh.triangles.is_empty() {
+                    return Err(Error::EmptySurface { value: iso });
+                }
+                stats.active_cubes = active;
+                stats.vertices = mesh.num_vertices();
+                stats.triangles = mesh.num_triangles();
+                stats.blocks = plan.len();
+                stats.block_halo = halo;
+                stats
+                    .stage_seconds
+                    .insert(0, ("survey".into(), survey_seconds));
+                stats.total_seconds = start.elapsed().as_secs_f64();
+                return Ok(Extraction { mesh, stats });
+            }
+            Err(Error::BlockSeam { .. }) if halo < MAX_HALO => halo = (halo * 2).min(MAX_HALO),
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// The first pass: scalar range (failing on the first non-finite scalar),
+/// active cubes per cube layer, and the grid-boundary counts that
+/// [`Inside::Auto`] decides on, reading a few layers at a time.
+fn survey(
+    source: &mut dyn LayerSource,
+    grid: &Grid,
+    iso: f64,
+    blocks: &BlockParams,
+    progress: &mut dyn Progress,
+) -> Result<Survey> {
+    let [nx, ny, nz] = grid.dims();
+    let layer_bytes = nx * ny * (4 + 1);
+    // A quarter of the budget, or as many layers as a block's core.
+    let step = if blocks.max_memory > 0 {
+        (blocks.max_memory / 4 / layer_bytes).clamp(2, nz)
+    } else if blocks.layers > 0 {
+        (blocks.layers + 1).clamp(2, nz)
+    } else {
+        nz
+    };
+    let mut range = (f32::INFINITY, f32::NEG_INFINITY);
+    let mut active_per_layer = vec![0usize; nz - 1];
+    let mut counts = (0usize, 0usize);
+    // Chunks overlap by one layer so every cube layer is scanned once.
+    let mut z0 = 0;
+    while z0 + 1 < nz {
+        let z1 = (z0 + step).min(nz);
+        let values = read_scalars(source, grid, z0, z1)?;
+        let window = Volume::layers(*grid, z0, values)?;
+        let (lo, hi) = window.range()?;
+        range = (range.0.min(lo), range.1.max(hi));
+        let scan = CubeScan::new(&window, iso);
+        let slab = (nx - 1) * (ny - 1);
+        for &c in &scan.active {
+            active_per_layer[c / slab] += 1;
+        }
+        // Boundary vertices of layers z0..z1, the last one only at the top.
+        let last = if z1 == nz { z1 } else { z1 - 1 };
+        let (below, total) = crate::orientation::boundary_counts_in(&window, iso, z0..last);
+        counts = (counts.0 + below, counts.1 + total);
+        if !progress.report("survey", 0.1 * z1 as f64 / nz as f64) {
+            return Err(Error::Cancelled);
+        }
+        z0 = z1 - 1;
+    }
+    Ok(Survey {
+        range,
+        active_per_layer,
+        inside: if counts.0 <= counts.1 - counts.0 {
+            Inside::Below
+        } else {
+            Inside::Above
+        },
+    })
+}
+
+fn read_scalars(
+    source: &mut dyn LayerSource,
+    grid: &Grid,
+    z0: usize,
+    z1: usize,
+) -> Result<Vec<f32>> {
+    let values = source
+        .scalars(z0, z1)
+        .map_err(|message| Error::Source { message })?;
+    let expected = grid.dims()[0] * grid.dims()[1] * (z1 - z0);
+    if values.len() != expected {
+        return Err(Error::WrongLength {
+            what: "layers of scalars",
+            got: values.len(),
+            expected,
+        });
+    }
+    Ok(values)
+}
+
+/// The blocks: cores of `blocks.layers` cube layers, or as many as the
+/// memory budget allows given the active cubes per layer.
+fn plan(
+    grid: &Grid,
+    active_per_layer: &[usize],
+    blocks: &BlockParams,
+    halo: usize,
+    bytes_per_vertex: usize,
+) -> Result<Vec<Block>> {
+    let [nx, ny, _] = grid.dims();
+    let cz = active_per_layer.len();
+    let output: usize = active_per_layer
+        .iter()
+        .map(|&a| a * (2 * BYTES_PER_OUTPUT_TRIANGLE + BYTES_PER_OUTPUT_VERTEX))
+        .sum();
+    let window_cost = |c0: usize, c1: usize| {
+        let (w0, w1) = window_of(c0, c1, halo, cz);
+        (w1 + 1 - w0) * nx * ny * bytes_per_vertex
+            + active_per_layer[w0..w1].iter().sum::<usize>() * BYTES_PER_ACTIVE_CUBE
+    };
+    let mut out = Vec::new();
+    let mut zb = 0;
+    while zb < cz {
+        let ze = if blocks.layers > 0 {
+            (zb + blocks.layers).min(cz)
+        } else if blocks.max_memory == 0 {
+            cz
+        } else {
+            let budget = blocks.max_memory.saturating_sub(output);
+            if window_cost(zb, zb + 1) > budget {
+                return Err(Error::MemoryBudget {
+                    budget: blocks.max_memory,
+                    needed: window_cost(zb, zb + 1) + output,
+                });
+            }
+            // The largest core that fits, found by doubling then bisecting.
+            let (mut ok, mut step) = (zb + 1, 1);
+            while ok < cz && window_cost(zb, (ok + step).min(cz)) <= budget {
+                ok = (ok + step).min(cz);
+                step *= 2;
+            }
+            let mut bad = (ok + step).min(cz + 1);
+            while bad - ok > 1 {
+                let mid = (ok + bad) / 2;
+                if window_cost(zb, mid) <= budget {
+                    ok = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            ok
+        };
+        out.push(Block {
+            core: (zb, ze),
+            window: window_of(zb, ze, halo, cz),
+        });
+        zb = ze;
+    }
+    Ok(out)
+}
+
+/// The window of cube layers of core `c0..c1`: `halo` more on each side,
+/// its first vertex layer a multiple of the gradient brick so that banded
+/// gradients of the window use the whole grid's bricks.
+fn window_of(c0: usize, c1: usize, halo: usize, cz: usize) -> (usize, usize) {
+    let w0 = c0.saturating_sub(halo) / BRICK * BRICK;
+    (w0, (c1 + halo).min(cz))
+}
+
+/// A triangle over vertex keys.
+type KeyTriangle = [u64; 3];
+
+/// A used vertex: key, position, feature kind.
+type KeyVertex = (u64, [f32; 3], Option<FeatureKind>);
+
+fn run_blocks(
+    source: &mut dyn LayerSource,
+    gradients: &mut BlockGradients,
+    grid: &Grid,
+    params: &Params,
+    plan: &[Block],
+    halo: usize,
+    progress: &mut dyn Progress,
+) -> Result<(Mesh, Stats)> {
+    let [nx, ny, _] = grid.dims();
+    let slab = ((nx - 1) * (ny - 1)) as u64;
+    let layer_of = |t: &KeyTriangle| (t[0] / crate::extract::KEY_VERTICES_PER_CUBE / slab) as usize;
+    let band = (halo / 4).max(1);
+    let mut triangles: Vec<KeyTriangle> = Vec::new();
+    let mut vertices: Vec<KeyVertex> = Vec::new();
+    let mut stats = Stats {
+        method: params.method,
+        inside: params.inside,
+        ..Stats::default()
+    };
+    // Triangles the previous block computed for the first layers of this
+    // block's core, to compare with what this block keeps.
+    let mut expected_below: Vec<KeyTriangle> = Vec::new();
+    for (b, block) in plan.iter().enumerate() {
+        let (volume, grads) = read_window(source, gradients, grid, params, block)?;
+        let fraction = |f: f64| 0.1 + 0.85 * (b as f64 + f) / plan.len() as f64;
+        let mut sink = |stage: &str, f: f64| progress.report(stage, fraction(f));
+        let (raw, s) = extract_window(&volume, grads.as_ref(), params, &mut sink)?;
+        drop(grads);
+        drop(volume);
+        for (name, secs) in s.stage_seconds {
+            match stats.stage_seconds.iter_mut().find(|(n, _)| *n == name) {
+                Some(entry) => entry.1 += secs,
+                None => stats.stage_seconds.push((name, secs)),
+            }
+        }
+        let mut own = Vec::new();
+        let mut below = Vec::new();
+        let mut above = Vec::new();
+        for t in &raw.triangles {
+            let k = canonical_triangle(t.map(|v| raw.keys[v as usize]));
+            let z = layer_of(&k);
+            if z < block.core.0 {
+                if z + band >= block.core.0 {
+                    below.push(k);
+                }
+            } else if z < block.core.1 {
+                own.push((k, *t));
+            } else if z < block.core.1 + band {
+                above.push(k);
+            }
+        }
+        own.sort_unstable();
+        below.sort_unstable();
+        above.sort_unstable();
+        // The previous block's view of this core's first layers, and this
+        // block's view of the previous core's last layers.
+        let own_keys: Vec<KeyTriangle> = own.iter().map(|(k, _)| *k).collect();
+        let first: Vec<KeyTriangle> = own_keys
+            .iter()
+            .copied()
+            .take_while(|k| layer_of(k) < block.core.0 + band)
+            .collect();
+        if b > 0 && first != expected_below {
+            return Err(Error::BlockSeam {
+                layer: block.core.0,
+                halo,
+            });
+        }
+        if b > 0 {
+            let from = triangles.partition_point(|k| layer_of(k) + band < block.core.0);
+            if triangles[from..] != below[..] {
+                return Err(Error::BlockSeam {
+                    layer: block.core.0,
+                    halo,
+                });
+            }
+        }
+        // Only the next core's layers: a band wider than that core reaches
+        // into the cores after it, which their own blocks check.
+        let next_end = plan.get(b + 1).map_or(block.core.1, |n| n.core.1);
+        above.retain(|k| layer_of(k) < next_end);
+        expected_below = above;
+        let mut used: Vec<u32> = own.iter().flat_map(|(_, t)| *t).collect();
+        used.sort_unstable();
+        used.dedup();
+        vertices.extend(used.into_iter().map(|v| {
+            let p = raw.positions[v as usize];
+            (
+                raw.keys[v as usize],
+                [p[0] as f32, p[1] as f32, p[2] as f32],
+                raw.kinds.as_ref().map(|k| k[v as usize]),
+            )
+        }));
+        triangles.extend(own_keys);
+        if !progress.report("blocks", fraction(1.0)) {
+            return Err(Error::Cancelled);
+        }
+    }
+    let t = Instant::now();
+    let mesh = stitch(triangles, vertices, halo)?;
+    stats
+        .stage_seconds
+        .push(("stitching".into(), t.elapsed().as_secs_f64()));
+    Ok((mesh, stats))
+}
+
+/// The window of `block` as a volume and its gradients.
+fn read_window(
+    source: &mut dyn LayerSource,
+    gradients: &mut BlockGradients,
+    grid: &Grid,
+    params: &Params,
+    block: &Block,
+) -> Result<(Volume, Option<Gradients>)> {
+    let (w0, w1) = block.window;
+    let values = read_scalars(source, grid, w0, w1 + 1)?;
+    let [nx, ny, _] = grid.dims();
+    let local = Grid::new([nx, ny, w1 + 1 - w0], grid.spacing(), grid.origin())?;
+    let local = Volume::new(local, values)?;
+    let k = params.isovert.neighbourhood;
+    let grads = match gradients {
+        BlockGradients::None => None,
+        BlockGradients::Central => Some(central_differences(&local)),
+        BlockGradients::Reliable(r) => Some(reliable_gradients_for_extraction(
+            &local,
+            r,
+            params.isovalue,
+            k,
+        )),
+        BlockGradients::Layers(src) => {
+            let g = src
+                .gradients(w0, w1 + 1)
+                .map_err(|message| Error::Source { message })?;
+            Some(Gradients::new(local.grid(), g)?)
+        }
+    };
+    let grads = grads.map(|g| g.into_layers(grid, w0)).transpose()?;
+    let volume = Volume::layers(*grid, w0, local.into_values())?;
+    Ok((volume, grads))
+}
+
+/// The mesh of the blocks' triangles (in block order, each block's sorted:
+/// so sorted) and their vertices; a vertex two blocks placed differently is
+/// a seam disagreement.
+fn stitch(triangles: Vec<KeyTriangle>, mut vertices: Vec<KeyVertex>, halo: usize) -> Result<Mesh> {
+    use rayon::prelude::*;
+    vertices.par_sort_unstable_by_key(|v| v.0);
+    let mut unique: Vec<KeyVertex> = Vec::with_capacity(vertices.len());
+    for v in vertices {
+        match unique.last() {
+            Some(u) if u.0 == v.0 => {
+                if u.1.map(f32::to_bits) != v.1.map(f32::to_bits) || u.2 != v.2 {
+                    return Err(Error::BlockSeam {
+                        layer: usize::MAX,
+                        halo,
+                    });
+                }
+            }
+            _ => unique.push(v),
+        }
+    }
+    if unique.len() > u32::MAX as usize {
+        return Err(Error::TooManyVertices {
+            count: unique.len(),
+        });
+    }
+    let id = |k: u64| {
+        unique
+            .binary_search_by_key(&k, |v| v.0)
+            .map_or(u32::MAX, |i| i as u32)
+    };
+    let out_tri: Vec<[u32; 3]> = triangles.par_iter().map(|t| t.map(id)).collect();
+    let has_kinds = unique.first().is_some_and(|v| v.2.is_some());
+    Ok(Mesh {
+        positions: unique.iter().map(|v| v.1).collect(),
+        feature_kind: has_kinds.then(|| {
+            unique
+                .iter()
+                .map(|v| v.2.unwrap_or(FeatureKind::Smooth))
+                .collect()
+        }),
+        triangles: out_tri,
+    })
+}
