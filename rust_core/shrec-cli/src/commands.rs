@@ -305,6 +305,10 @@ pub struct ExtractArgs {
     /// disagree.
     #[arg(long, default_value_t = shrec::blocks::DEFAULT_HALO)]
     pub block_halo: usize,
+    /// Blocks extracted side by side (blocked extraction): faster where the algorithm's
+    /// sequential stages dominate; the blocks share --max-memory.
+    #[arg(long, default_value_t = 1)]
+    pub blocks_at_once: usize,
 }
 
 /// A byte count: a plain number or one with a K, M or G suffix (powers of 1024).
@@ -420,6 +424,7 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             layers: a.block_layers.unwrap_or(0),
             halo: a.block_halo,
             max_memory: a.max_memory.unwrap_or(0),
+            concurrent: a.blocks_at_once,
         };
         shrec::extract_blocked(&mut scalars, source, &params, &blocks, &mut sink)
     } else {
@@ -494,6 +499,7 @@ fn extract_streamed(a: ExtractArgs) -> CmdResult {
         layers: a.block_layers.unwrap_or(0),
         halo: a.block_halo,
         max_memory: a.max_memory.unwrap_or(0),
+        concurrent: a.blocks_at_once,
     };
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());

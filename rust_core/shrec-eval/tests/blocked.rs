@@ -144,13 +144,34 @@ fn a_ct_like_scan_blocked_equals_whole() {
 }
 
 #[test]
+fn blocks_side_by_side_give_the_same_mesh() {
+    let g = generate(Family::Cannon, 2, [1.0; 3]).unwrap();
+    let p = params(Method::Shrec, g.isovalue, 7);
+    for concurrent in [2, 3] {
+        let blocks = BlockParams {
+            layers: 12,
+            concurrent,
+            ..BlockParams::default()
+        };
+        let (n, _) = compare(
+            &format!("{concurrent} at once"),
+            &g.volume,
+            None,
+            &p,
+            &blocks,
+        );
+        assert!(n > concurrent);
+    }
+}
+
+#[test]
 fn a_halo_too_narrow_is_found_at_the_seams_and_widened() {
     let g = generate(Family::TwoCubes, 3, [1.0; 3]).unwrap();
     let p = params(Method::Shrec, g.isovalue, 3);
     let blocks = BlockParams {
         layers: 11,
         halo: 1,
-        max_memory: 0,
+        ..BlockParams::default()
     };
     let (_, halo) = compare("halo 1", &g.volume, Some(&g.gradients), &p, &blocks);
     assert!(halo > 1, "the seams agreed with a halo of one layer");

@@ -27,13 +27,15 @@
 //!
 //! The algorithm's reach is bounded but not tiny (its stages chain), so the
 //! halo is checked, not assumed: each block also computes the triangles
-//! owned by the first `halo / 2` layers of its neighbours' cores, and the
+//! owned by the first `halo / 4` layers of its neighbours' cores, and the
 //! vertices two blocks both use must agree bit for bit. A disagreement means
 //! the halo was too narrow for this volume; the extraction starts again with
 //! twice the halo, up to [`MAX_HALO`], and fails with a message after that.
 
 use crate::error::{Error, Result};
-use crate::extract::{canonical_triangle, extract_window, Extraction, Method, Params, Stats};
+use crate::extract::{
+    canonical_triangle, extract_window, Extraction, Method, Params, RawMesh, Stats,
+};
 use crate::gradient::{central_differences, reliable_gradients_for_extraction, ReliableParams};
 use crate::grid::Grid;
 use crate::mesh::{FeatureKind, Mesh};
@@ -44,9 +46,9 @@ use crate::volume::{Gradients, Volume, BRICK};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// Ghost cube layers on each side of a block unless asked otherwise: twice
-/// the widest seam disagreement seen on the benchmark families, the CT
-/// volumes and the Cranium with halos from 2 layers up (docs/benchmark/speed.md).
+/// Ghost cube layers on each side of a block unless asked otherwise. In
+/// 16-layer blocks, the seam check passes with 16 on 50 of the 53
+/// regression meshes and asks for 32 on the other 3 (docs/benchmark/speed.md).
 pub const DEFAULT_HALO: usize = 16;
 
 /// The widest halo tried before giving up.
@@ -85,6 +87,9 @@ pub struct BlockParams {
     /// Memory budget in bytes for the blocks' working sets and the stitched
     /// mesh; 0 for none.
     pub max_memory: usize,
+    /// Blocks extracted side by side (their windows held at once, so they
+    /// share the budget); 1 extracts one block at a time.
+    pub concurrent: usize,
 }
 
 impl Default for BlockParams {
@@ -93,6 +98,7 @@ impl Default for BlockParams {
             layers: 0,
             halo: DEFAULT_HALO,
             max_memory: 0,
+            concurrent: 1,
         }
     }
 }
@@ -227,6 +233,7 @@ pub fn extract_blocked(
                 0
             };
         let plan = plan(&grid, &survey.active_per_layer, blocks, halo, per_vertex)?;
+        let concurrent = blocks.concurrent.clamp(1, plan.len());
         match run_blocks(
             source,
             &mut gradients,
@@ -234,6 +241,7 @@ pub fn extract_blocked(
             &params,
             &plan,
             halo,
+            concurrent,
             progress,
         ) {
             Ok((mesh, mut stats)) => {
@@ -361,7 +369,7 @@ fn plan(
         } else if blocks.max_memory == 0 {
             cz
         } else {
-            let budget = blocks.max_memory.saturating_sub(output);
+            let budget = blocks.max_memory.saturating_sub(output) / blocks.concurrent.max(1);
             if window_cost(zb, zb + 1) > budget {
                 return Err(Error::MemoryBudget {
                     budget: blocks.max_memory,
@@ -408,6 +416,7 @@ type KeyTriangle = [u64; 3];
 /// A used vertex: key, position, feature kind.
 type KeyVertex = (u64, [f32; 3], Option<FeatureKind>);
 
+#[allow(clippy::too_many_arguments)]
 fn run_blocks(
     source: &mut dyn LayerSource,
     gradients: &mut BlockGradients,
@@ -415,41 +424,116 @@ fn run_blocks(
     params: &Params,
     plan: &[Block],
     halo: usize,
+    concurrent: usize,
     progress: &mut dyn Progress,
 ) -> Result<(Mesh, Stats)> {
-    let [nx, ny, _] = grid.dims();
-    let slab = ((nx - 1) * (ny - 1)) as u64;
-    let layer_of = |t: &KeyTriangle| (t[0] / crate::extract::KEY_VERTICES_PER_CUBE / slab) as usize;
-    let band = (halo / 4).max(1);
-    let mut triangles: Vec<KeyTriangle> = Vec::new();
-    let mut vertices: Vec<KeyVertex> = Vec::new();
+    use rayon::prelude::*;
+    let mut seams = Seams::new(grid, plan, halo);
     let mut stats = Stats {
         method: params.method,
         inside: params.inside,
         ..Stats::default()
     };
-    // Triangles the previous block computed for the first layers of this
-    // block's core, to compare with what this block keeps.
-    let mut expected_below: Vec<KeyTriangle> = Vec::new();
-    for (b, block) in plan.iter().enumerate() {
-        let (volume, grads) = read_window(source, gradients, grid, params, block)?;
-        let fraction = |f: f64| 0.1 + 0.85 * (b as f64 + f) / plan.len() as f64;
-        let mut sink = |stage: &str, f: f64| progress.report(stage, fraction(f));
-        let (raw, s) = extract_window(&volume, grads.as_ref(), params, &mut sink)?;
-        drop(grads);
-        drop(volume);
-        for (name, secs) in s.stage_seconds {
-            match stats.stage_seconds.iter_mut().find(|(n, _)| *n == name) {
-                Some(entry) => entry.1 += secs,
-                None => stats.stage_seconds.push((name, secs)),
+    let fraction = |b: usize, f: f64| 0.1 + 0.85 * (b as f64 + f) / plan.len() as f64;
+    let mut done = 0;
+    while done < plan.len() {
+        let batch = &plan[done..(done + concurrent.max(1)).min(plan.len())];
+        let results = if batch.len() == 1 {
+            let (volume, grads) = read_window(source, gradients, grid, params, &batch[0])?;
+            let mut sink = |stage: &str, f: f64| progress.report(stage, fraction(done, f));
+            vec![extract_window(&volume, grads.as_ref(), params, &mut sink)?]
+        } else {
+            // Windows are read one after the other (the source is one
+            // stream) and extracted side by side, each extraction's own
+            // parallel stages sharing the thread pool. The host hears of
+            // the batch as a whole and can cancel between batches.
+            let windows = batch
+                .iter()
+                .map(|block| read_window(source, gradients, grid, params, block))
+                .collect::<Result<Vec<_>>>()?;
+            if !progress.report("blocks", fraction(done, 0.0)) {
+                return Err(Error::Cancelled);
             }
+            windows
+                .into_par_iter()
+                .map(|(volume, grads)| {
+                    extract_window(
+                        &volume,
+                        grads.as_ref(),
+                        params,
+                        &mut crate::progress::NoProgress,
+                    )
+                })
+                .collect::<Result<Vec<_>>>()?
+        };
+        for (i, (raw, s)) in results.into_iter().enumerate() {
+            for (name, secs) in s.stage_seconds {
+                match stats.stage_seconds.iter_mut().find(|(n, _)| *n == name) {
+                    Some(entry) => entry.1 += secs,
+                    None => stats.stage_seconds.push((name, secs)),
+                }
+            }
+            seams.add(done + i, &raw)?;
         }
+        done += batch.len();
+        if !progress.report("blocks", fraction(done, 0.0)) {
+            return Err(Error::Cancelled);
+        }
+    }
+    let t = Instant::now();
+    let mesh = stitch(seams.triangles, seams.vertices, halo)?;
+    stats
+        .stage_seconds
+        .push(("stitching".into(), t.elapsed().as_secs_f64()));
+    Ok((mesh, stats))
+}
+
+/// The blocks' kept triangles and vertices, and the seam checks between
+/// consecutive blocks.
+struct Seams<'a> {
+    plan: &'a [Block],
+    halo: usize,
+    /// Cubes per cube layer.
+    slab: u64,
+    /// Layers next to a seam that both blocks compute and compare.
+    band: usize,
+    triangles: Vec<KeyTriangle>,
+    vertices: Vec<KeyVertex>,
+    /// The previous block's triangles of this block's first layers.
+    expected_below: Vec<KeyTriangle>,
+}
+
+impl<'a> Seams<'a> {
+    fn new(grid: &Grid, plan: &'a [Block], halo: usize) -> Self {
+        let [nx, ny, _] = grid.dims();
+        Self {
+            plan,
+            halo,
+            slab: ((nx - 1) * (ny - 1)) as u64,
+            band: (halo / 4).max(1),
+            triangles: Vec::new(),
+            vertices: Vec::new(),
+            expected_below: Vec::new(),
+        }
+    }
+
+    /// The cube layer owning a turned triangle: that of its first vertex.
+    fn layer_of(&self, t: &KeyTriangle) -> usize {
+        (t[0] / crate::extract::KEY_VERTICES_PER_CUBE / self.slab) as usize
+    }
+
+    /// Keep block `b`'s triangles (blocks come in order), after checking
+    /// its view of the previous core's last layers and the previous
+    /// block's view of its first ones.
+    fn add(&mut self, b: usize, raw: &RawMesh) -> Result<()> {
+        let block = self.plan[b];
+        let band = self.band;
         let mut own = Vec::new();
         let mut below = Vec::new();
         let mut above = Vec::new();
         for t in &raw.triangles {
             let k = canonical_triangle(t.map(|v| raw.keys[v as usize]));
-            let z = layer_of(&k);
+            let z = self.layer_of(&k);
             if z < block.core.0 {
                 if z + band >= block.core.0 {
                     below.push(k);
@@ -463,38 +547,32 @@ fn run_blocks(
         own.sort_unstable();
         below.sort_unstable();
         above.sort_unstable();
-        // The previous block's view of this core's first layers, and this
-        // block's view of the previous core's last layers.
         let own_keys: Vec<KeyTriangle> = own.iter().map(|(k, _)| *k).collect();
-        let first: Vec<KeyTriangle> = own_keys
-            .iter()
-            .copied()
-            .take_while(|k| layer_of(k) < block.core.0 + band)
-            .collect();
-        if b > 0 && first != expected_below {
-            return Err(Error::BlockSeam {
-                layer: block.core.0,
-                halo,
-            });
-        }
         if b > 0 {
-            let from = triangles.partition_point(|k| layer_of(k) + band < block.core.0);
-            if triangles[from..] != below[..] {
-                return Err(Error::BlockSeam {
-                    layer: block.core.0,
-                    halo,
-                });
+            let seam = Error::BlockSeam {
+                layer: block.core.0,
+                halo: self.halo,
+            };
+            let first = own_keys.partition_point(|k| self.layer_of(k) < block.core.0 + band);
+            if own_keys[..first] != self.expected_below[..] {
+                return Err(seam);
+            }
+            let from = self
+                .triangles
+                .partition_point(|k| self.layer_of(k) + band < block.core.0);
+            if self.triangles[from..] != below[..] {
+                return Err(seam);
             }
         }
         // Only the next core's layers: a band wider than that core reaches
         // into the cores after it, which their own blocks check.
-        let next_end = plan.get(b + 1).map_or(block.core.1, |n| n.core.1);
-        above.retain(|k| layer_of(k) < next_end);
-        expected_below = above;
+        let next_end = self.plan.get(b + 1).map_or(block.core.1, |n| n.core.1);
+        above.retain(|k| self.layer_of(k) < next_end);
+        self.expected_below = above;
         let mut used: Vec<u32> = own.iter().flat_map(|(_, t)| *t).collect();
         used.sort_unstable();
         used.dedup();
-        vertices.extend(used.into_iter().map(|v| {
+        self.vertices.extend(used.into_iter().map(|v| {
             let p = raw.positions[v as usize];
             (
                 raw.keys[v as usize],
@@ -502,17 +580,9 @@ fn run_blocks(
                 raw.kinds.as_ref().map(|k| k[v as usize]),
             )
         }));
-        triangles.extend(own_keys);
-        if !progress.report("blocks", fraction(1.0)) {
-            return Err(Error::Cancelled);
-        }
+        self.triangles.extend(own_keys);
+        Ok(())
     }
-    let t = Instant::now();
-    let mesh = stitch(triangles, vertices, halo)?;
-    stats
-        .stage_seconds
-        .push(("stitching".into(), t.elapsed().as_secs_f64()));
-    Ok((mesh, stats))
 }
 
 /// The window of `block` as a volume and its gradients.
