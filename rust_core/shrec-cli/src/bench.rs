@@ -310,7 +310,7 @@ pub fn bench(a: BenchArgs) -> CmdResult {
     };
     let threads = rayon::current_num_threads();
     let runs = a.runs;
-    println!(
+    say!(
         "{}: {:?} vertices, isovalue {iso}, {threads} threads, median of {runs} runs",
         path.display(),
         volume.grid().dims()
@@ -375,12 +375,16 @@ pub fn bench(a: BenchArgs) -> CmdResult {
         }
     };
 
-    println!(
+    say!(
         "{:<11} {:<9} {:>10} {:>11} {:>10}",
-        "method", "gradients", "median s", "triangles", "peak RSS"
+        "method",
+        "gradients",
+        "median s",
+        "triangles",
+        "peak RSS"
     );
     for r in &records {
-        println!(
+        say!(
             "{:<11} {:<9} {:>10.3} {:>11} {:>10}",
             r.method,
             r.gradients,
@@ -389,23 +393,23 @@ pub fn bench(a: BenchArgs) -> CmdResult {
             gib(r.peak_rss_bytes)
         );
     }
-    println!(
+    say!(
         "gradients from the scalars: reliable {reliable_s:.3} s near the surface \
          ({dense_s:.3} s at every vertex), central {central_s:.3} s"
     );
-    println!("active cubes: {active_cubes}");
+    say!("active cubes: {active_cubes}");
     match (fe_s, fe_t) {
         (Some(s), Some(t)) => {
-            println!("vtkFlyingEdges3D: {s:.3} s, {t} triangles");
+            say!("vtkFlyingEdges3D: {s:.3} s, {t} triangles");
             for r in records.iter().filter(|r| r.method == "shrec") {
-                println!(
+                say!(
                     "shrec ({} gradients) / Flying Edges: {:.2}",
                     r.gradients,
                     r.median_seconds / s
                 );
             }
         }
-        _ => println!(
+        _ => say!(
             "vtkFlyingEdges3D: not measured: {}",
             fe_note.as_deref().unwrap_or("unknown reason")
         ),
@@ -451,13 +455,18 @@ pub fn fitted_exponent(points: &[(f64, f64)]) -> Option<f64> {
 fn scaling(family: Family, a: &BenchArgs) -> CmdResult {
     let threads = rayon::current_num_threads();
     let n0 = family.vertices_per_axis();
-    println!(
+    say!(
         "scaling: {family} seed 1, exact gradients, k = 3, {threads} threads, median of {} runs",
         a.runs
     );
-    println!(
+    say!(
         "{:>16} {:>12} {:>12} {:>10} {:>11} {:>10}",
-        "vertices", "voxels", "active", "median s", "triangles", "peak RSS"
+        "vertices",
+        "voxels",
+        "active",
+        "median s",
+        "triangles",
+        "peak RSS"
     );
     let mut rows = Vec::new();
     for &size in &a.sizes {
@@ -490,7 +499,7 @@ fn scaling(family: Family, a: &BenchArgs) -> CmdResult {
             peak_rss_bytes: r.peak_rss_bytes,
             triangles: r.triangles,
         };
-        println!(
+        say!(
             "{:>16} {:>12} {:>12} {:>10.3} {:>11} {:>10}",
             format!("{}x{}x{}", dims[0], dims[1], dims[2]),
             row.voxels,
@@ -507,8 +516,8 @@ fn scaling(family: Family, a: &BenchArgs) -> CmdResult {
         .collect();
     let fitted = fitted_exponent(&points);
     match fitted {
-        Some(e) => println!("time ~ (voxels + active cubes)^{e:.2}"),
-        None => println!("time exponent: needs at least two sizes"),
+        Some(e) => say!("time ~ (voxels + active cubes)^{e:.2}"),
+        None => say!("time exponent: needs at least two sizes"),
     }
     let report = ScalingReport {
         threads,

@@ -89,7 +89,7 @@ fn write_ideal(
         instance.ideal_mesh(DEFAULT_IDEAL_RESOLUTION * spacing[0].min(spacing[1]).min(spacing[2]));
     let format = MeshFormat::from_path(p).map_err(|e| e.to_string())?;
     write_mesh(p, &ideal, format).map_err(|e| format!("writing {}: {e}", p.display()))?;
-    println!(
+    say!(
         "ideal mesh: {} vertices, {} triangles -> {}",
         ideal.num_vertices(),
         ideal.num_triangles(),
@@ -118,7 +118,7 @@ pub fn gen(a: GenArgs) -> CmdResult {
         write_ideal(&g.instance, spacing, p)?;
     }
     let d = grid.dims();
-    println!(
+    say!(
         "{} seed {}: {} x {} x {} vertices, spacing {} {} {} -> {} ({:.2} s)",
         a.family,
         a.seed,
@@ -131,7 +131,7 @@ pub fn gen(a: GenArgs) -> CmdResult {
         a.output.display(),
         t.elapsed().as_secs_f64()
     );
-    println!("isovalue: {}", g.isovalue);
+    say!("isovalue: {}", g.isovalue);
     Ok(())
 }
 
@@ -209,7 +209,7 @@ pub fn grad(a: GradArgs) -> CmdResult {
     write_gradient_volume(&a.output, file.volume.grid(), &g, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
     let missing = (0..g.len()).filter(|&v| g.get(v).is_none()).count();
-    println!(
+    say!(
         "{} gradients: {} of {} vertices missing, {:.3} s -> {}",
         a.method.name(),
         missing,
@@ -241,7 +241,7 @@ fn gen_ct(a: &GenArgs, spacing: [f64; 3], t: Instant) -> CmdResult {
     if let Some(p) = &a.ideal_out {
         write_ideal(&g.instance, spacing, p)?;
     }
-    println!(
+    say!(
         "CT-like {} seed {}: {:?} vertices, psf {} cubes, noise {} of the contrast, {:.3} s -> {}",
         a.family,
         a.seed,
@@ -251,7 +251,7 @@ fn gen_ct(a: &GenArgs, spacing: [f64; 3], t: Instant) -> CmdResult {
         t.elapsed().as_secs_f64(),
         a.output.display()
     );
-    println!("isovalue: {}", g.isovalue);
+    say!("isovalue: {}", g.isovalue);
     Ok(())
 }
 
@@ -394,7 +394,7 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             let t = Instant::now();
             let k = a.neighbourhood.unwrap_or(DEFAULT_COMPUTED_NEIGHBOURHOOD);
             let g = a.gradients.compute_for_extraction(&file.volume, iso, k);
-            println!(
+            say!(
                 "{} gradients from the scalars: {:.3} s",
                 a.gradients.name(),
                 t.elapsed().as_secs_f64()
@@ -523,7 +523,7 @@ fn report_extraction(
     write_mesh(&a.output, &extraction.mesh, format)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
     let s = &extraction.stats;
-    println!(
+    say!(
         "{}: isovalue {iso}, {} active cubes, {} vertices, {} triangles, solid {} the isovalue, {:.3} s -> {}",
         s.method,
         s.active_cubes,
@@ -534,14 +534,15 @@ fn report_extraction(
         a.output.display()
     );
     if s.blocks > 0 {
-        println!(
+        say!(
             "blocks: {}, {} ghost layers each side",
-            s.blocks, s.block_halo
+            s.blocks,
+            s.block_halo
         );
     }
     if let Some(kinds) = &extraction.mesh.feature_kind {
         let count = |k| kinds.iter().filter(|&&f| f == k).count();
-        println!(
+        say!(
             "features: {} edge vertices, {} corner vertices",
             count(shrec::FeatureKind::Edge),
             count(shrec::FeatureKind::Corner)
@@ -549,7 +550,7 @@ fn report_extraction(
     }
     let peak = crate::bench::peak_rss_bytes();
     if peak > 0 {
-        println!(
+        say!(
             "peak resident memory: {:.1} MiB ({:.2} x the volume as f32)",
             peak as f64 / (1u64 << 20) as f64,
             peak as f64 / volume_bytes as f64
@@ -580,7 +581,7 @@ pub fn convert(a: ConvertArgs) -> CmdResult {
     let opts = write_options(a.gzip, file.key_values.clone());
     write_scalar_data(&a.output, file.volume.grid(), &data, &opts)
         .map_err(|e| format!("writing {}: {e}", a.output.display()))?;
-    println!(
+    say!(
         "{:?} vertices, spacing {:?}, {} -> {}",
         file.volume.grid().dims(),
         file.volume.grid().spacing(),
@@ -654,7 +655,7 @@ pub fn eval(a: EvalArgs) -> CmdResult {
     record.eval_seconds = Some(t.elapsed().as_secs_f64());
     if a.json {
         record.metrics = Some(report);
-        println!(
+        say!(
             "{}",
             serde_json::to_string_pretty(&record).map_err(|e| e.to_string())?
         );
@@ -662,7 +663,7 @@ pub fn eval(a: EvalArgs) -> CmdResult {
         print_report(&a.mesh, &report, opts.expected_corners.unwrap_or(0));
         if let (Some(bounds), Some(margin)) = (opts.bounds, grid_margin) {
             let g = grid_boundary(&mesh, bounds, margin);
-            println!(
+            say!(
                 "  grid boundary (within {GRID_BOUNDARY_MARGIN_CUBES} cubes of the box): boundary edges {} on it, {} off it, holes (loops off it) {}; non-manifold vertices {} on it, {} off it",
                 g.boundary_edges_on_box,
                 g.boundary_edges_off_box,
@@ -676,13 +677,13 @@ pub fn eval(a: EvalArgs) -> CmdResult {
 }
 
 fn print_report(path: &Path, r: &Report, corners: usize) {
-    println!(
+    say!(
         "{}: {} vertices, {} triangles",
         path.display(),
         r.vertices,
         r.triangles
     );
-    println!(
+    say!(
         "  degree test: {} sharp-graph vertices of degree != 2 (expected {corners}), degree errors {}",
         r.sharp_vertices_degree_not_2, r.degree_errors
     );
@@ -690,8 +691,8 @@ fn print_report(path: &Path, r: &Report, corners: usize) {
         r.angle_distance_oriented_deg,
         r.angle_distance_unoriented_deg,
     ) {
-        println!("  angle distance: {o:.2} deg oriented, {u:.2} deg unoriented");
-        println!(
+        say!("  angle distance: {o:.2} deg oriented, {u:.2} deg unoriented");
+        say!(
             "  triangles over 30/40/50/90 deg: {}/{}/{}/{}",
             r.triangles_over_30_deg.unwrap_or(0),
             r.triangles_over_40_deg.unwrap_or(0),
@@ -700,15 +701,17 @@ fn print_report(path: &Path, r: &Report, corners: usize) {
         );
     }
     if let (Some(h), Some(rms)) = (r.hausdorff_cubes, r.rms_cubes) {
-        println!("  distance to ideal: Hausdorff {h:.3} cubes, RMS {rms:.3} cubes");
+        say!("  distance to ideal: Hausdorff {h:.3} cubes, RMS {rms:.3} cubes");
     }
-    println!(
+    say!(
         "  validity: {} non-manifold edges, {} non-manifold vertices, {} boundary edges, {} orientation errors, {} degenerate, {} invalid",
         r.non_manifold_edges, r.non_manifold_vertices, r.boundary_edges, r.orientation_errors, r.degenerate_triangles, r.invalid_triangles
     );
-    println!(
+    say!(
         "  min angle {:.2} deg; {} triangles under 1 deg, {} under 4 deg",
-        r.min_angle_deg, r.triangles_under_1_deg, r.triangles_under_4_deg
+        r.min_angle_deg,
+        r.triangles_under_1_deg,
+        r.triangles_under_4_deg
     );
 }
 
@@ -805,7 +808,7 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
         print!("{}", format_table(&summarize(&report), report.threads));
         if let Some(dir) = &a.plot {
             let files = crate::plot::plot_suite(&report, dir)?;
-            println!("{} charts -> {}", files.len(), dir.display());
+            say!("{} charts -> {}", files.len(), dir.display());
         }
         return Ok(());
     }
@@ -825,7 +828,7 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
     });
     pb.finish_and_clear();
     print!("{}", format_table(&summarize(&report), report.threads));
-    println!(
+    say!(
         "{} runs in {:.1} s",
         report.runs.len(),
         t.elapsed().as_secs_f64()
@@ -833,11 +836,11 @@ pub fn suite(a: SuiteArgs) -> CmdResult {
     if let Some(p) = &a.json {
         let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
         std::fs::write(p, json + "\n").map_err(|e| format!("writing {}: {e}", p.display()))?;
-        println!("results -> {}", p.display());
+        say!("results -> {}", p.display());
     }
     if let Some(dir) = &a.plot {
         let files = crate::plot::plot_suite(&report, dir)?;
-        println!("{} charts -> {}", files.len(), dir.display());
+        say!("{} charts -> {}", files.len(), dir.display());
     }
     Ok(())
 }

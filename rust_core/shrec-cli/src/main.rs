@@ -1,6 +1,16 @@
 //! The `shrec` command line: generate benchmark volumes, extract isosurfaces,
 //! evaluate meshes and run the benchmark suite.
 
+/// `println!` that ignores a closed standard output: `shrec ... | head`
+/// must still write its files instead of panicking at the first line the
+/// reader no longer takes.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod commands;
 mod plot;

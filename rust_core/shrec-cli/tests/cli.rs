@@ -514,3 +514,28 @@ fn max_memory_reads_block_by_block_and_writes_the_same_ply_bytes() {
     ]);
     assert!(e.contains("mc is not a dual method"), "{e}");
 }
+
+#[test]
+fn a_closed_standard_output_does_not_stop_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let vol = p(dir.path(), "cone.nrrd");
+    let grad = p(dir.path(), "cone-grad.nrrd");
+    ok(&["gen", "cone", "-o", &vol, "--grad-out", &grad]);
+    let mesh = p(dir.path(), "cone.ply");
+    // The reader goes away before the first line (`shrec ... | head -0`).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shrec"))
+        .args(["extract", &vol, "--grad", &grad, "-o", &mesh])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).is_empty());
+    assert!(std::fs::metadata(&mesh).unwrap().len() > 10_000);
+}

@@ -158,6 +158,9 @@ impl GradientLayerSource for VolumeLayers<'_> {
     fn gradients(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<[f32; 3]>, String> {
         let g = self.gradients.ok_or("no gradients")?;
         let layer = self.volume.grid().dims()[0] * self.volume.grid().dims()[1];
+        if !g.is_banded() && g.layer_range() == (0..self.volume.grid().dims()[2]) {
+            return Ok(g.values()[z0 * layer..z1 * layer].to_vec());
+        }
         Ok((z0 * layer..z1 * layer)
             .map(|v| g.get(v).unwrap_or([0.0; 3]))
             .collect())
