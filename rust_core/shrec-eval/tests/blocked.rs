@@ -265,3 +265,62 @@ fn bad_requests_fail_with_their_message() {
         "{e}"
     );
 }
+
+/// A source that remembers what it was asked for.
+struct Recording<'a> {
+    inner: VolumeLayers<'a>,
+    reads: Vec<(usize, usize)>,
+}
+
+impl shrec::LayerSource for Recording<'_> {
+    fn grid(&self) -> shrec::Grid {
+        self.inner.grid()
+    }
+    fn scalars(&mut self, z0: usize, z1: usize) -> Result<Vec<f32>, String> {
+        self.reads.push((z0, z1));
+        self.inner.scalars(z0, z1)
+    }
+    /// Like a gzip stream: going back means starting again.
+    fn seeks(&self) -> bool {
+        false
+    }
+}
+
+#[test]
+fn a_stream_is_read_once_per_pass_and_forward_only() {
+    let g = generate(Family::Cone, 2, [1.0; 3]).unwrap();
+    let p = params(Method::Shrec, g.isovalue, 7);
+    let nz = g.volume.grid().dims()[2];
+    let mut source = Recording {
+        inner: VolumeLayers {
+            volume: &g.volume,
+            gradients: None,
+        },
+        reads: Vec::new(),
+    };
+    let blocks = thin(10);
+    let out = extract_blocked(
+        &mut source,
+        BlockGradients::Reliable(ReliableParams::default()),
+        &p,
+        &blocks,
+        &mut NoProgress,
+    )
+    .unwrap();
+    assert!(out.stats.blocks >= 5);
+    // The first pass, in chunks overlapping by one layer, then the windows,
+    // each read starting where the one before stopped (a window held
+    // whole by the layers kept from the one before reads nothing).
+    let second = 1 + source.reads[1..].iter().position(|r| r.0 == 0).unwrap();
+    let (survey, windows) = source.reads.split_at(second);
+    assert_eq!(survey.first().unwrap().0, 0);
+    assert_eq!(survey.last().unwrap().1, nz);
+    for w in survey.windows(2) {
+        assert_eq!(w[1].0 + 1, w[0].1, "survey reads {survey:?}");
+    }
+    assert_eq!(windows[0].0, 0);
+    assert_eq!(windows.last().unwrap().1, nz);
+    for w in windows.windows(2) {
+        assert_eq!(w[1].0, w[0].1, "window reads {windows:?}");
+    }
+}

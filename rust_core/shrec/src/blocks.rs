@@ -109,12 +109,22 @@ pub trait LayerSource {
     fn grid(&self) -> Grid;
     /// Vertex layers `z0..z1`, x fastest; the error is shown to the user.
     fn scalars(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<f32>, String>;
+    /// Whether layers can be read again, in any order, at no extra cost.
+    /// When not (a compressed stream), the layers consecutive windows share
+    /// are kept in memory instead of read twice.
+    fn seeks(&self) -> bool {
+        true
+    }
 }
 
 /// Where blocked extraction reads vertex layers of gradients.
 pub trait GradientLayerSource {
     /// Gradient layers `z0..z1`, x fastest; the error is shown to the user.
     fn gradients(&mut self, z0: usize, z1: usize) -> std::result::Result<Vec<[f32; 3]>, String>;
+    /// As [`LayerSource::seeks`].
+    fn seeks(&self) -> bool {
+        true
+    }
 }
 
 /// The gradients of a blocked extraction.
@@ -229,13 +239,18 @@ pub fn extract_blocked(
     let survey_seconds = start.elapsed().as_secs_f64();
     let mut halo = blocks.halo.max(1);
     loop {
-        let per_vertex = BYTES_PER_HELD_VERTEX
-            + if matches!(gradients, BlockGradients::Layers(_)) {
-                BYTES_PER_READ_GRADIENT
-            } else {
-                0
-            };
-        let plan = plan(&grid, &survey.active_per_layer, blocks, halo, per_vertex)?;
+        let read_gradients = matches!(gradients, BlockGradients::Layers(_));
+        let per_vertex =
+            BYTES_PER_HELD_VERTEX + usize::from(read_gradients) * BYTES_PER_READ_GRADIENT;
+        // The layers kept for the next window: scalars, and gradients read.
+        let per_carried = 4 + usize::from(read_gradients) * 12;
+        let plan = plan(
+            &grid,
+            &survey.active_per_layer,
+            blocks,
+            halo,
+            (per_vertex, per_carried),
+        )?;
         let concurrent = blocks.concurrent.clamp(1, plan.len());
         match run_blocks(
             source,
@@ -351,7 +366,7 @@ fn plan(
     active_per_layer: &[usize],
     blocks: &BlockParams,
     halo: usize,
-    bytes_per_vertex: usize,
+    (bytes_per_vertex, bytes_per_carried): (usize, usize),
 ) -> Result<Vec<Block>> {
     let [nx, ny, _] = grid.dims();
     let cz = active_per_layer.len();
@@ -362,6 +377,11 @@ fn plan(
     let window_cost = |c0: usize, c1: usize| {
         let (w0, w1) = window_of(c0, c1, halo, cz);
         (w1 + 1 - w0) * nx * ny * bytes_per_vertex
+            + usize::from(blocks.concurrent > 1)
+                * (2 * halo + BRICK).min(w1 + 1 - w0)
+                * nx
+                * ny
+                * bytes_per_carried
             + active_per_layer[w0..w1].iter().sum::<usize>() * BYTES_PER_ACTIVE_CUBE
     };
     let mut out = Vec::new();
@@ -432,6 +452,11 @@ fn run_blocks(
 ) -> Result<(Mesh, Stats)> {
     use rayon::prelude::*;
     let mut seams = Seams::new(grid, plan, halo);
+    let mut carry = Carry {
+        keep_scalars: !source.seeks(),
+        keep_gradients: matches!(gradients, BlockGradients::Layers(g) if !g.seeks()),
+        ..Carry::default()
+    };
     let mut stats = Stats {
         method: params.method,
         inside: params.inside,
@@ -442,9 +467,17 @@ fn run_blocks(
     while done < plan.len() {
         let batch = &plan[done..(done + concurrent.max(1)).min(plan.len())];
         let results = if batch.len() == 1 {
-            let (volume, grads) = read_window(source, gradients, grid, params, &batch[0])?;
+            let block = &batch[0];
+            let (volume, grads) =
+                read_window(source, gradients, &mut carry, grid, params, block, None)?;
             let mut sink = |stage: &str, f: f64| progress.report(stage, fraction(done, f));
-            vec![extract_window(&volume, grads.as_ref(), params, &mut sink)?]
+            let result = extract_window(&volume, grads.as_ref(), params, &mut sink)?;
+            let keep_from = plan
+                .get(done + 1)
+                .map(|n| n.window.0)
+                .filter(|&z| z <= block.window.1);
+            carry.keep_window(volume, grads, block.window.0, keep_from, grid);
+            vec![result]
         } else {
             // Windows are read one after the other (the source is one
             // stream) and extracted side by side, each extraction's own
@@ -452,7 +485,11 @@ fn run_blocks(
             // the batch as a whole and can cancel between batches.
             let windows = batch
                 .iter()
-                .map(|block| read_window(source, gradients, grid, params, block))
+                .enumerate()
+                .map(|(i, block)| {
+                    let next = plan.get(done + i + 1);
+                    read_window(source, gradients, &mut carry, grid, params, block, next)
+                })
                 .collect::<Result<Vec<_>>>()?;
             if !progress.report("blocks", fraction(done, 0.0)) {
                 return Err(Error::Cancelled);
@@ -589,16 +626,29 @@ impl<'a> Seams<'a> {
 }
 
 /// The window of `block` as a volume and its gradients.
+#[allow(clippy::too_many_arguments)]
 fn read_window(
     source: &mut dyn LayerSource,
     gradients: &mut BlockGradients,
+    carry: &mut Carry,
     grid: &Grid,
     params: &Params,
     block: &Block,
+    keep_for: Option<&Block>,
 ) -> Result<(Volume, Option<Gradients>)> {
     let (w0, w1) = block.window;
-    let values = read_scalars(source, grid, w0, w1 + 1)?;
     let [nx, ny, _] = grid.dims();
+    let layer = nx * ny;
+    // What the next window shares with this one, when it must be kept now
+    // (windows read together); otherwise the caller keeps it once this
+    // window's extraction is over and its working memory free.
+    let keep_from = keep_for.map(|n| n.window.0).filter(|&z| z <= w1);
+    let values = carry
+        .scalars
+        .take(w0, w1 + 1, layer, |a, b| read_scalars(source, grid, a, b))?;
+    if carry.keep_scalars {
+        carry.scalars.keep(&values, w0, keep_from, layer);
+    }
     let local = Grid::new([nx, ny, w1 + 1 - w0], grid.spacing(), grid.origin())?;
     let local = Volume::new(local, values)?;
     let k = params.isovert.neighbourhood;
@@ -612,15 +662,122 @@ fn read_window(
             k,
         )),
         BlockGradients::Layers(src) => {
-            let g = src
-                .gradients(w0, w1 + 1)
-                .map_err(|message| Error::Source { message })?;
+            let g = carry.gradients.take(w0, w1 + 1, layer, |a, b| {
+                let g = src
+                    .gradients(a, b)
+                    .map_err(|message| Error::Source { message })?;
+                if g.len() != (b - a) * layer {
+                    return Err(Error::WrongLength {
+                        what: "layers of gradients",
+                        got: g.len(),
+                        expected: (b - a) * layer,
+                    });
+                }
+                Ok(g)
+            })?;
+            if carry.keep_gradients {
+                carry.gradients.keep(&g, w0, keep_from, layer);
+            }
             Some(Gradients::new(local.grid(), g)?)
         }
     };
     let grads = grads.map(|g| g.into_layers(grid, w0)).transpose()?;
     let volume = Volume::layers(*grid, w0, local.into_values())?;
     Ok((volume, grads))
+}
+
+/// The layers two consecutive windows share, kept from one read to the
+/// next: the source is then read forward only, once per layer (a gzip
+/// stream read backward starts again from its beginning, which made a
+/// blocked run's reading quadratic in the number of blocks).
+#[derive(Default)]
+struct Carry {
+    scalars: Kept<f32>,
+    gradients: Kept<[f32; 3]>,
+    /// Whether to keep anything: only for sources that do not seek.
+    keep_scalars: bool,
+    keep_gradients: bool,
+}
+
+impl Carry {
+    /// Keep layers `from..` of a window starting at layer `first`, from
+    /// the window itself (its extraction is over).
+    fn keep_window(
+        &mut self,
+        volume: Volume,
+        gradients: Option<Gradients>,
+        first: usize,
+        from: Option<usize>,
+        grid: &Grid,
+    ) {
+        let layer = grid.dims()[0] * grid.dims()[1];
+        if self.keep_scalars {
+            self.scalars
+                .keep_owned(volume.into_values(), first, from, layer);
+        }
+        match gradients.and_then(Gradients::into_dense) {
+            Some(g) if self.keep_gradients => self.gradients.keep_owned(g, first, from, layer),
+            _ => self.gradients.values.clear(),
+        }
+    }
+}
+
+/// Vertex layers `first..` of one kind of value.
+struct Kept<T> {
+    first: usize,
+    values: Vec<T>,
+}
+
+impl<T> Default for Kept<T> {
+    fn default() -> Self {
+        Self {
+            first: 0,
+            values: Vec::new(),
+        }
+    }
+}
+
+impl<T: Copy> Kept<T> {
+    /// Layers `z0..z1` of `layer` values each: the kept ones, then the rest
+    /// from `read`, in the kept layers' own allocation.
+    fn take(
+        &mut self,
+        z0: usize,
+        z1: usize,
+        layer: usize,
+        read: impl FnOnce(usize, usize) -> Result<Vec<T>>,
+    ) -> Result<Vec<T>> {
+        let mut out = std::mem::take(&mut self.values);
+        let kept_end = (self.first + out.len() / layer).min(z1);
+        if out.is_empty() || self.first > z0 || kept_end <= z0 {
+            return read(z0, z1);
+        }
+        out.truncate((kept_end - self.first) * layer);
+        out.drain(..(z0 - self.first) * layer);
+        if kept_end < z1 {
+            out.extend_from_slice(&read(kept_end, z1)?);
+        }
+        Ok(out)
+    }
+
+    /// Keep layers `from..` of `values` (layers `first..`), or nothing.
+    fn keep(&mut self, values: &[T], first: usize, from: Option<usize>, layer: usize) {
+        self.values.clear();
+        if let Some(from) = from.filter(|&f| f >= first) {
+            self.first = from;
+            self.values = values[(from - first) * layer..].to_vec();
+        }
+    }
+
+    /// [`Self::keep`] from a window's own values, which it takes over.
+    fn keep_owned(&mut self, mut values: Vec<T>, first: usize, from: Option<usize>, layer: usize) {
+        self.values.clear();
+        if let Some(from) = from.filter(|&f| f >= first) {
+            values.drain(..(from - first) * layer);
+            self.first = from;
+            self.values = values;
+        }
+    }
 }
 
 /// The mesh of the blocks' triangles (in block order, each block's sorted:

@@ -293,6 +293,15 @@ impl Gradients {
         })
     }
 
+    /// The stored vectors of dense gradients (of the stored layers), or
+    /// `None` for banded ones.
+    pub(crate) fn into_dense(self) -> Option<Vec<[f32; 3]>> {
+        match self.storage {
+            Storage::Dense(v) => Some(v),
+            Storage::Banded { .. } => None,
+        }
+    }
+
     /// The vertex layers stored.
     pub fn layer_range(&self) -> std::ops::Range<usize> {
         self.first_layer..self.first_layer + self.stored_dims[2]

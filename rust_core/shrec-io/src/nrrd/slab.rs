@@ -229,6 +229,13 @@ impl NrrdSlabReader {
     }
 
     /// The grid of the whole volume, for setting up blocks.
+    /// Whether layers can be read in any order at no extra cost (raw
+    /// data, read by seeking); a compressed or text stream read backward
+    /// starts again from its beginning.
+    pub fn seeks(&self) -> bool {
+        matches!(self.access, Access::Raw { .. })
+    }
+
     pub fn grid(&self) -> Grid {
         self.grid
     }
@@ -789,12 +796,18 @@ impl shrec::LayerSource for NrrdSlabReader {
     fn scalars(&mut self, z0: usize, z1: usize) -> Result<Vec<f32>, String> {
         self.read_scalar_layers(z0, z1).map_err(|e| e.to_string())
     }
+    fn seeks(&self) -> bool {
+        NrrdSlabReader::seeks(self)
+    }
 }
 
 /// Blocked extraction reads exact gradients from a reader of a gradient file.
 impl shrec::blocks::GradientLayerSource for NrrdSlabReader {
     fn gradients(&mut self, z0: usize, z1: usize) -> Result<Vec<[f32; 3]>, String> {
         self.read_gradient_layers(z0, z1).map_err(|e| e.to_string())
+    }
+    fn seeks(&self) -> bool {
+        NrrdSlabReader::seeks(self)
     }
 }
 
