@@ -308,15 +308,15 @@ fn a_stream_is_read_once_per_pass_and_forward_only() {
     )
     .unwrap();
     assert!(out.stats.blocks >= 5);
-    // The first pass, in chunks overlapping by one layer, then the windows,
-    // each read starting where the one before stopped (a window held
-    // whole by the layers kept from the one before reads nothing).
+    // The first pass, then the windows, each read starting where the one
+    // before stopped (a window held whole by the layers kept from the one
+    // before reads nothing).
     let second = 1 + source.reads[1..].iter().position(|r| r.0 == 0).unwrap();
     let (survey, windows) = source.reads.split_at(second);
     assert_eq!(survey.first().unwrap().0, 0);
     assert_eq!(survey.last().unwrap().1, nz);
     for w in survey.windows(2) {
-        assert_eq!(w[1].0 + 1, w[0].1, "survey reads {survey:?}");
+        assert_eq!(w[1].0, w[0].1, "survey reads {survey:?}");
     }
     assert_eq!(windows[0].0, 0);
     assert_eq!(windows.last().unwrap().1, nz);

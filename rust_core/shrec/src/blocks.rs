@@ -306,11 +306,21 @@ fn survey(
     let mut range = (f32::INFINITY, f32::NEG_INFINITY);
     let mut active_per_layer = vec![0usize; nz - 1];
     let mut counts = (0usize, 0usize);
-    // Chunks overlap by one layer so every cube layer is scanned once.
+    // Chunks overlap by one layer so every cube layer is scanned once; the
+    // shared layer is kept, not read again, so a stream goes forward only.
+    let layer = nx * ny;
+    let mut last_layer: Vec<f32> = Vec::new();
     let mut z0 = 0;
     while z0 + 1 < nz {
         let z1 = (z0 + step).min(nz);
-        let values = read_scalars(source, grid, z0, z1)?;
+        let values = if last_layer.is_empty() {
+            read_scalars(source, grid, z0, z1)?
+        } else {
+            let mut v = std::mem::take(&mut last_layer);
+            v.extend_from_slice(&read_scalars(source, grid, z0 + 1, z1)?);
+            v
+        };
+        last_layer = values[values.len() - layer..].to_vec();
         let window = Volume::layers(*grid, z0, values)?;
         let (lo, hi) = window.range()?;
         range = (range.0.min(lo), range.1.max(hi));
