@@ -407,6 +407,13 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());
     let result = if a.max_memory.is_some() || a.block_layers.is_some() {
+        // Only NRRD files are read layer by layer (extract_streamed).
+        if a.max_memory.is_some() {
+            eprintln!(
+                "note: {} is read whole; --max-memory bounds the blocks' working memory only",
+                a.volume.display()
+            );
+        }
         let mut scalars = shrec::VolumeLayers {
             volume: &file.volume,
             gradients: gradients.as_ref(),
