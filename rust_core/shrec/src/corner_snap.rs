@@ -86,15 +86,41 @@ pub fn snap_truncated_corners(
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
 ) -> usize {
-    let Some(Start {
+    snap(triangles, positions, kinds, params).0
+}
+
+/// [`snap_truncated_corners`] then [`place_misplaced_corners`]: (corners
+/// snapped, corners placed). When no triangle was a candidate for snapping
+/// the mesh is untouched, and the placement reuses the sharp-edge graph
+/// the snapping built instead of building it again.
+pub fn snap_and_place_corners(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    params: &CreaseRepairParams,
+) -> (usize, usize) {
+    let (snapped, unchanged) = snap(triangles, positions, kinds, params);
+    let start = unchanged.or_else(|| start(triangles, positions, params));
+    let placed = start.map_or(0, |s| place(triangles, positions, kinds, s));
+    (snapped, placed)
+}
+
+/// The snapping, and its start when no triangle was a candidate.
+fn snap(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    params: &CreaseRepairParams,
+) -> (usize, Option<Start>) {
+    let Some(begin) = start(triangles, positions, params) else {
+        return (0, None);
+    };
+    let Start {
         cos_sharp,
         cos_min_angle,
-        degree,
-        sharp_edges,
-    }) = start(triangles, positions, params)
-    else {
-        return 0;
-    };
+        ref degree,
+        ref sharp_edges,
+    } = begin;
     // Candidates: triangles of three feature vertices with three sharp
     // edges each (try_snap checks the rest on the mesh as it is then).
     let candidates: Vec<[u32; 3]> = triangles
@@ -109,6 +135,9 @@ pub fn snap_truncated_corners(
             })
         })
         .collect();
+    if candidates.is_empty() {
+        return (0, Some(begin));
+    }
     let mut snapped = 0;
     for c in candidates {
         let Some(t) = triangles.iter().position(|&t| t == c) else {
@@ -119,7 +148,7 @@ pub fn snap_truncated_corners(
             snapped += 1;
         }
     }
-    snapped
+    (snapped, None)
 }
 
 /// The mesh with the truncated corner at triangle `t` merged, and the
@@ -276,15 +305,22 @@ pub fn place_misplaced_corners(
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
 ) -> usize {
-    let Some(Start {
+    start(triangles, positions, params).map_or(0, |s| place(triangles, positions, kinds, s))
+}
+
+/// [`place_misplaced_corners`] from the sharp-edge graph of the mesh as it is.
+fn place(
+    triangles: &[[u32; 3]],
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    start: Start,
+) -> usize {
+    let Start {
         cos_min_angle,
         degree,
         sharp_edges,
         ..
-    }) = start(triangles, positions, params)
-    else {
-        return 0;
-    };
+    } = start;
     let mut sharp_of: Vec<Vec<u32>> = vec![Vec::new(); positions.len()];
     for &(x, y) in &sharp_edges {
         sharp_of[x as usize].push(y);

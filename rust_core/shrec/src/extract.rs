@@ -1,7 +1,7 @@
 //! The one entry point: parameters, method choice, validation and statistics.
 
 use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
-use crate::corner_snap::{place_misplaced_corners, snap_truncated_corners};
+use crate::corner_snap::snap_and_place_corners;
 use crate::crease_repair::{repair_sharp_graph, CreaseRepairParams, TangentPlanes};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
@@ -625,14 +625,8 @@ fn sharp(
             &params.crease_repair,
         );
         stages.done("sharp-graph repair", 0.93)?;
-        stages.stats.snapped_corners = snap_truncated_corners(
+        (stages.stats.snapped_corners, stages.stats.placed_corners) = snap_and_place_corners(
             &mut triangles,
-            &mut positions,
-            &mut kinds,
-            &params.crease_repair,
-        );
-        stages.stats.placed_corners = place_misplaced_corners(
-            &triangles,
             &mut positions,
             &mut kinds,
             &params.crease_repair,
