@@ -93,13 +93,26 @@ pub fn snap_truncated_corners(
 /// snapped, corners placed). When no triangle was a candidate for snapping
 /// the mesh is untouched, and the placement reuses the sharp-edge graph
 /// the snapping built instead of building it again.
-pub fn snap_and_place_corners(
+///
+/// `graph`, when given, is the mesh's sharp-edge graph at this cos_sharp
+/// (what the sharp-graph repair started from when it changed nothing).
+pub(crate) fn snap_and_place_corners(
     triangles: &mut Vec<[u32; 3]>,
     positions: &mut [V],
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
+    graph: Option<crate::crease_repair::SharpGraph>,
 ) -> (usize, usize) {
-    let (snapped, unchanged) = snap(triangles, positions, kinds, params);
+    let begin = match graph {
+        Some((degree, sharp_edges)) if params.enabled => Some(Start {
+            cos_sharp: params.cos_sharp(),
+            cos_min_angle: params.min_angle_deg.to_radians().cos(),
+            degree,
+            sharp_edges,
+        }),
+        _ => start(triangles, positions, params),
+    };
+    let (snapped, unchanged) = snap_from(triangles, positions, kinds, begin);
     let start = unchanged.or_else(|| start(triangles, positions, params));
     let placed = start.map_or(0, |s| place(triangles, positions, kinds, s));
     (snapped, placed)
@@ -112,7 +125,18 @@ fn snap(
     kinds: &mut [FeatureKind],
     params: &CreaseRepairParams,
 ) -> (usize, Option<Start>) {
-    let Some(begin) = start(triangles, positions, params) else {
+    let begin = start(triangles, positions, params);
+    snap_from(triangles, positions, kinds, begin)
+}
+
+/// [`snap`] from the mesh's start (None when the repairs are off).
+fn snap_from(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &mut [V],
+    kinds: &mut [FeatureKind],
+    begin: Option<Start>,
+) -> (usize, Option<Start>) {
+    let Some(begin) = begin else {
         return (0, None);
     };
     let Start {

@@ -207,8 +207,24 @@ pub fn flip_spurious_sharp_edges(
     planes: TangentPlanes,
     params: &CreaseRepairParams,
 ) -> usize {
+    flip_spurious(triangles, positions, kinds, planes, params).0
+}
+
+/// The sharp-edge graph of a mesh ([`sharp_graph`]): per vertex its sharp
+/// edges, and the sharp edges sorted.
+pub(crate) type SharpGraph = (Vec<u32>, Vec<(u32, u32)>);
+
+/// [`flip_spurious_sharp_edges`], also returning the sharp-edge graph it
+/// started from when it flipped nothing (the mesh's graph then).
+fn flip_spurious(
+    triangles: &mut [[u32; 3]],
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+) -> (usize, Option<SharpGraph>) {
     if !params.enabled {
-        return 0;
+        return (0, None);
     }
     let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
     let cos_sharp = params.cos_sharp();
@@ -226,6 +242,7 @@ pub fn flip_spurious_sharp_edges(
     // when a flip replaces one of its triangles: each level below looks at
     // the edges sharp at the start and those next to (or made by) a flip.
     let (mut degree, initial) = sharp_graph(&index, triangles, positions, cos_sharp);
+    let start = (degree.clone(), initial.clone());
     let mut flips = 0;
     let mut ever_touched: Vec<(u32, u32)> = Vec::new();
     // Largest gains first: a flip that puts four vertices in place before
@@ -350,7 +367,7 @@ pub fn flip_spurious_sharp_edges(
             candidates = touched;
         }
     }
-    flips
+    (flips, (flips == 0).then_some(start))
 }
 
 /// The whole repair (see the module docs): flips, collapses of the smooth
@@ -363,12 +380,30 @@ pub fn repair_sharp_graph(
     planes: TangentPlanes,
     params: &CreaseRepairParams,
 ) -> (usize, usize) {
-    let mut flips = flip_spurious_sharp_edges(triangles, positions, kinds, planes, params);
+    let (flips, collapses, _) =
+        repair_sharp_graph_keeping(triangles, positions, kinds, planes, params);
+    (flips, collapses)
+}
+
+/// [`repair_sharp_graph`], also returning the mesh's sharp-edge graph when
+/// it changed nothing, for the corner repairs that follow.
+pub(crate) fn repair_sharp_graph_keeping(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+) -> (usize, usize, Option<SharpGraph>) {
+    let (mut flips, graph) = flip_spurious(triangles, positions, kinds, planes, params);
     let collapses = collapse_spurious_vertices(triangles, positions, kinds, planes, params);
     if collapses > 0 {
         flips += flip_spurious_sharp_edges(triangles, positions, kinds, planes, params);
     }
-    (flips, collapses)
+    (
+        flips,
+        collapses,
+        graph.filter(|_| flips == 0 && collapses == 0),
+    )
 }
 
 /// A triangle removed by a collapse.

@@ -2,7 +2,7 @@
 
 use crate::collapse::{collapse, remove_opposite_pairs, unmerged_positions};
 use crate::corner_snap::snap_and_place_corners;
-use crate::crease_repair::{repair_sharp_graph, CreaseRepairParams, TangentPlanes};
+use crate::crease_repair::{repair_sharp_graph_keeping, CreaseRepairParams, TangentPlanes};
 use crate::dual::{quads, triangulate, DualVertices};
 use crate::error::{Error, Result};
 use crate::features::{CubeState, IsoVertex, MergeMap, Selection};
@@ -617,7 +617,12 @@ fn sharp(
                     .flatten()
             })
             .collect();
-        (stages.stats.crease_flips, stages.stats.crease_collapses) = repair_sharp_graph(
+        let graph;
+        (
+            stages.stats.crease_flips,
+            stages.stats.crease_collapses,
+            graph,
+        ) = repair_sharp_graph_keeping(
             &mut triangles,
             &positions,
             &kinds,
@@ -630,6 +635,7 @@ fn sharp(
             &mut positions,
             &mut kinds,
             &params.crease_repair,
+            graph,
         );
         if params.flip.enabled {
             let lines = edge_lines(grid, &dv, &isov, &kinds);
