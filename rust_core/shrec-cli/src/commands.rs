@@ -353,10 +353,63 @@ pub fn read_volume(path: &Path) -> Result<ScalarFile, String> {
 }
 
 pub fn recorded_isovalue(file: &ScalarFile) -> Option<f64> {
-    file.key_values
+    recorded_in(&file.key_values)
+}
+
+/// The isovalue `shrec gen` recorded among a NRRD header's key/values.
+fn recorded_in(key_values: &[(String, String)]) -> Option<f64> {
+    key_values
         .iter()
         .find(|(k, _)| k == ISOVALUE_KEY)
         .and_then(|(_, v)| v.trim().parse().ok())
+}
+
+/// `--iso`, or else the isovalue the volume's header records.
+fn chosen_isovalue(a: &ExtractArgs, key_values: &[(String, String)]) -> Result<f64, String> {
+    a.iso.or_else(|| recorded_in(key_values)).ok_or_else(|| {
+        format!(
+            "no --iso given and {} records no {ISOVALUE_KEY} value",
+            a.volume.display()
+        )
+    })
+}
+
+/// A gradient volume on another grid than the scalars'.
+fn check_gradient_dims(path: &Path, got: [usize; 3], expected: [usize; 3]) -> CmdResult {
+    if got == expected {
+        return Ok(());
+    }
+    Err(format!(
+        "gradient volume {} has {got:?} vertices but the scalar volume has {expected:?}",
+        path.display()
+    ))
+}
+
+/// How `--max-memory`, `--block-layers`, `--block-halo` and
+/// `--blocks-at-once` cut the grid.
+fn block_params(a: &ExtractArgs) -> shrec::BlockParams {
+    shrec::BlockParams {
+        layers: a.block_layers.unwrap_or(0),
+        halo: a.block_halo,
+        max_memory: a.max_memory.unwrap_or(0),
+        concurrent: a.blocks_at_once,
+    }
+}
+
+/// The gradients of a blocked extraction: those of `file` (from `--grad`),
+/// or computed from the scalars as `--gradients` says.
+fn block_gradients<'a>(
+    a: &ExtractArgs,
+    file: Option<&'a mut dyn shrec::blocks::GradientLayerSource>,
+) -> shrec::BlockGradients<'a> {
+    match (file, a.gradients) {
+        _ if !a.method.needs_gradients() => shrec::BlockGradients::None,
+        (Some(g), _) => shrec::BlockGradients::Layers(g),
+        (None, GradientMethod::Reliable) => {
+            shrec::BlockGradients::Reliable(shrec::gradient::ReliableParams::default())
+        }
+        (None, GradientMethod::Central) => shrec::BlockGradients::Central,
+    }
 }
 
 pub fn extract(a: ExtractArgs) -> CmdResult {
@@ -364,27 +417,12 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         return extract_streamed(a);
     }
     let file = read_volume(&a.volume)?;
-    let iso = match a.iso.or_else(|| recorded_isovalue(&file)) {
-        Some(v) => v,
-        None => {
-            return Err(format!(
-                "no --iso given and {} records no {ISOVALUE_KEY} value",
-                a.volume.display()
-            ))
-        }
-    };
+    let iso = chosen_isovalue(&a, &file.key_values)?;
     let grid = *file.volume.grid();
     let gradients = match &a.grad {
         Some(p) => {
             let g = read_gradient_volume(p).map_err(|e| format!("reading {}: {e}", p.display()))?;
-            if g.grid.dims() != grid.dims() {
-                return Err(format!(
-                    "gradient volume {} has {:?} vertices but the scalar volume has {:?}",
-                    p.display(),
-                    g.grid.dims(),
-                    grid.dims()
-                ));
-            }
+            check_gradient_dims(p, g.grid.dims(), grid.dims())?;
             Some(g.gradients)
         }
         None if a.method.needs_gradients()
@@ -419,21 +457,12 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
             gradients: gradients.as_ref(),
         };
         let mut grads = scalars;
-        let source = match (&a.grad, a.gradients) {
-            _ if !a.method.needs_gradients() => shrec::BlockGradients::None,
-            (Some(_), _) => shrec::BlockGradients::Layers(&mut grads),
-            (None, GradientMethod::Reliable) => {
-                shrec::BlockGradients::Reliable(shrec::gradient::ReliableParams::default())
-            }
-            (None, GradientMethod::Central) => shrec::BlockGradients::Central,
-        };
-        let blocks = shrec::BlockParams {
-            layers: a.block_layers.unwrap_or(0),
-            halo: a.block_halo,
-            max_memory: a.max_memory.unwrap_or(0),
-            concurrent: a.blocks_at_once,
-        };
-        shrec::extract_blocked(&mut scalars, source, &params, &blocks, &mut sink)
+        let file_grads = a
+            .grad
+            .is_some()
+            .then_some(&mut grads as &mut dyn shrec::blocks::GradientLayerSource);
+        let source = block_gradients(&a, file_grads);
+        shrec::extract_blocked(&mut scalars, source, &params, &block_params(&a), &mut sink)
     } else {
         shrec::extract(&file.volume, gradients.as_ref(), &params, &mut sink)
     };
@@ -467,47 +496,19 @@ fn extract_streamed(a: ExtractArgs) -> CmdResult {
     };
     let mut scalars = open(&a.volume)?;
     let grid = scalars.grid();
-    let iso = match a.iso.or_else(|| {
-        scalars
-            .key_values()
-            .iter()
-            .find(|(k, _)| k == ISOVALUE_KEY)
-            .and_then(|(_, v)| v.trim().parse().ok())
-    }) {
-        Some(v) => v,
-        None => {
-            return Err(format!(
-                "no --iso given and {} records no {ISOVALUE_KEY} value",
-                a.volume.display()
-            ))
-        }
-    };
+    let iso = chosen_isovalue(&a, scalars.key_values())?;
     let mut grad_reader = a.grad.as_deref().map(open).transpose()?;
     if let (Some(g), Some(p)) = (&grad_reader, &a.grad) {
-        if g.dims() != grid.dims() {
-            return Err(format!(
-                "gradient volume {} has {:?} vertices but the scalar volume has {:?}",
-                p.display(),
-                g.dims(),
-                grid.dims()
-            ));
-        }
+        check_gradient_dims(p, g.dims(), grid.dims())?;
     }
-    let gradients = match (&mut grad_reader, a.gradients) {
-        _ if !a.method.needs_gradients() => shrec::BlockGradients::None,
-        (Some(g), _) => shrec::BlockGradients::Layers(g),
-        (None, GradientMethod::Reliable) => {
-            shrec::BlockGradients::Reliable(shrec::gradient::ReliableParams::default())
-        }
-        (None, GradientMethod::Central) => shrec::BlockGradients::Central,
-    };
+    let gradients = block_gradients(
+        &a,
+        grad_reader
+            .as_mut()
+            .map(|g| g as &mut dyn shrec::blocks::GradientLayerSource),
+    );
     let params = extract_params(&a, iso);
-    let blocks = shrec::BlockParams {
-        layers: a.block_layers.unwrap_or(0),
-        halo: a.block_halo,
-        max_memory: a.max_memory.unwrap_or(0),
-        concurrent: a.blocks_at_once,
-    };
+    let blocks = block_params(&a);
     let pb = bar(1000, "extracting");
     let mut sink = StageBar(pb.clone());
     let result = shrec::extract_blocked(&mut scalars, gradients, &params, &blocks, &mut sink);

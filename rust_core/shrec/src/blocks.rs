@@ -34,12 +34,11 @@
 
 use crate::error::{Error, Result};
 use crate::extract::{
-    canonical_triangle, extract_window, Extraction, Method, Params, RawMesh, Stats,
+    canonical_triangle, check_isovalue, extract_window, Extraction, Method, Params, RawMesh, Stats,
 };
 use crate::gradient::{central_differences, reliable_gradients_for_extraction, ReliableParams};
 use crate::grid::Grid;
 use crate::mesh::{FeatureKind, Mesh};
-use crate::orientation::Inside;
 use crate::progress::Progress;
 use crate::scan::CubeScan;
 use crate::volume::{Gradients, Volume, BRICK};
@@ -182,7 +181,8 @@ struct Survey {
     range: (f32, f32),
     /// Active cubes per cube layer.
     active_per_layer: Vec<usize>,
-    inside: Inside,
+    /// Grid-boundary vertices below the isovalue, and all of them.
+    boundary: (usize, usize),
 }
 
 /// One block: its core cube layers and the cube layers of its window.
@@ -220,20 +220,15 @@ pub fn extract_blocked(
     }
     let grid = source.grid();
     let survey = survey(source, &grid, iso, blocks, progress)?;
-    let (lo, hi) = survey.range;
-    if iso < f64::from(lo) || iso > f64::from(hi) {
-        return Err(Error::IsovalueOutOfRange {
-            value: iso,
-            min: f64::from(lo),
-            max: f64::from(hi),
-        });
-    }
+    check_isovalue(iso, survey.range)?;
     let active: usize = survey.active_per_layer.iter().sum();
     if active == 0 {
         return Err(Error::EmptySurface { value: iso });
     }
     let params = Params {
-        inside: params.inside.resolve_counts(survey.inside),
+        inside: params
+            .inside
+            .resolve_counts(survey.boundary.0, survey.boundary.1),
         ..params.clone()
     };
     let survey_seconds = start.elapsed().as_secs_f64();
@@ -341,11 +336,7 @@ fn survey(
     Ok(Survey {
         range,
         active_per_layer,
-        inside: if counts.0 <= counts.1 - counts.0 {
-            Inside::Below
-        } else {
-            Inside::Above
-        },
+        boundary: counts,
     })
 }
 

@@ -310,14 +310,7 @@ fn extract_inner(
             method: params.method.name(),
         });
     }
-    let (lo, hi) = volume.range()?;
-    if iso < f64::from(lo) || iso > f64::from(hi) {
-        return Err(Error::IsovalueOutOfRange {
-            value: iso,
-            min: f64::from(lo),
-            max: f64::from(hi),
-        });
-    }
+    check_isovalue(iso, volume.range()?)?;
     let mut stages = Stages {
         progress,
         stats: Stats {
@@ -366,6 +359,18 @@ fn extract_inner(
         mesh,
         stats: stages.stats,
     })
+}
+
+/// The isovalue must lie within the scalars' range `(lo, hi)`.
+pub(crate) fn check_isovalue(iso: f64, (lo, hi): (f32, f32)) -> Result<()> {
+    if iso < f64::from(lo) || iso > f64::from(hi) {
+        return Err(Error::IsovalueOutOfRange {
+            value: iso,
+            min: f64::from(lo),
+            max: f64::from(hi),
+        });
+    }
+    Ok(())
 }
 
 /// The mesh of a dual method (every method but Marching Cubes) over dual
@@ -456,12 +461,7 @@ pub(crate) fn extract_window(
     stages.stats.active_cubes = scan.active.len();
     stages.done("active cubes", 0.3)?;
     let raw = if scan.active.is_empty() {
-        RawMesh {
-            positions: Vec::new(),
-            triangles: Vec::new(),
-            kinds: None,
-            keys: Vec::new(),
-        }
+        RawMesh::default()
     } else {
         dual_mesh(
             volume,
@@ -706,7 +706,7 @@ fn edge_lines(
 /// dropped, with each vertex's key: its cube id times
 /// [`KEY_VERTICES_PER_CUBE`] plus its place among the cube's vertices. Keys
 /// name a vertex the same way in the whole grid and in any window of it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct RawMesh {
     pub positions: Vec<[f64; 3]>,
     pub triangles: Vec<[u32; 3]>,

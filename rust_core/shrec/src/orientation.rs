@@ -52,33 +52,25 @@ impl Inside {
         match self {
             Self::Below | Self::Above => self,
             Self::Auto => {
-                let (below, above) = boundary_counts(volume, isovalue);
-                if below <= above {
-                    Self::Below
-                } else {
-                    Self::Above
-                }
+                let nz = volume.grid().dims()[2];
+                let (below, total) = boundary_counts_in(volume, isovalue, 0..nz);
+                self.resolve_counts(below, total)
             }
         }
     }
 }
 
 impl Inside {
-    /// `Auto` resolved by what the boundary of a volume read in pieces
-    /// showed ([`boundary_counts_in`]): `seen` is the side `Auto` takes.
-    pub fn resolve_counts(self, seen: Inside) -> Inside {
+    /// `Auto` resolved from the grid-boundary vertices: `below` of `total`
+    /// are below the isovalue (counted in pieces by [`boundary_counts_in`]
+    /// when the volume is read in pieces).
+    pub fn resolve_counts(self, below: usize, total: usize) -> Inside {
         match self {
             Self::Below | Self::Above => self,
-            Self::Auto => seen,
+            Self::Auto if below <= total - below => Self::Below,
+            Self::Auto => Self::Above,
         }
     }
-}
-
-/// Numbers of grid-boundary vertices below and at-or-above the isovalue.
-fn boundary_counts(volume: &Volume, isovalue: f64) -> (usize, usize) {
-    let nz = volume.grid().dims()[2];
-    let (below, total) = boundary_counts_in(volume, isovalue, 0..nz);
-    (below, total - below)
 }
 
 /// Grid-boundary vertices of vertex layers `layers` (which `volume` must
