@@ -152,6 +152,19 @@ impl CubeScan {
         })
     }
 
+    /// The active indices of the cubes `first .. first + len`, which lie in
+    /// one row along x: one search of the row's few active cubes for a run
+    /// of neighbours.
+    pub fn active_in_run(&self, first: usize, len: usize) -> std::ops::Range<usize> {
+        let row = first / self.row_len;
+        let (Some(&lo), Some(&hi)) = (self.row_start.get(row), self.row_start.get(row + 1)) else {
+            return 0..0;
+        };
+        let (lo, hi) = (lo as usize, hi as usize);
+        let cubes = &self.active[lo..hi];
+        lo + cubes.partition_point(|&c| c < first)..lo + cubes.partition_point(|&c| c < first + len)
+    }
+
     /// Index of cube `cube` in the active list, if it is active.
     #[inline]
     pub fn active_index(&self, cube: usize) -> Option<usize> {

@@ -49,7 +49,10 @@
 //!    the reach of the passes), with tests 1, 2 and 5 only.
 //!
 //! Everything runs sequentially in this fixed order, so the result does not
-//! depend on the number of threads. A step for one selected cube is skipped
+//! depend on the number of threads. Larger grids are cut into slabs that
+//! run these passes side by side, each with a halo of layers; neighbouring
+//! slabs must agree around their cut or run again with a wider halo
+//! (`slabs.rs`). A step for one selected cube is skipped
 //! when no selected cube within cube distance 5 received a merge since the
 //! step last ran for it: everything the step reads is unchanged, so it would
 //! merge nothing (a test checks that skipping never changes the result).
@@ -164,6 +167,7 @@ mod mergesharp;
 mod ordered;
 mod pair;
 mod settle;
+mod slabs;
 mod state;
 mod triple;
 
@@ -309,6 +313,16 @@ pub fn merge(input: &MergeInput, params: &MergeParams) -> MergeMap {
 /// [`merge`], optionally re-running every step in every round instead of
 /// skipping steps whose inputs did not change (the result is the same).
 fn merge_with(input: &MergeInput, params: &MergeParams, skip_unchanged: bool) -> MergeMap {
+    if skip_unchanged {
+        if let Some((target, _)) = slabs::merge_in_slabs(input, params, &slabs::PLAN) {
+            return MergeMap::from_vertices(input.dual, target);
+        }
+    }
+    merge_in_one_run(input, params, skip_unchanged)
+}
+
+/// Every pass over the whole grid in one sequential run.
+fn merge_in_one_run(input: &MergeInput, params: &MergeParams, skip_unchanged: bool) -> MergeMap {
     let mut merger = Merger::new(*input, params);
     merger.skip_unchanged = skip_unchanged;
     merger.run(params);

@@ -27,7 +27,7 @@ impl Merger<'_> {
     pub fn settle_pass(&mut self, reach: i64) -> bool {
         let mut changed = false;
         for v in 0..self.input.vertex_positions.len() as Vert {
-            if self.target(v).is_some() {
+            if self.target(v).is_some() || !self.in_layers(self.cube_of(v)) {
                 continue;
             }
             let by = match self.input.selection.state[self.cube_of(v) as usize] {

@@ -132,7 +132,7 @@ const BUCKET: i64 = 5;
 /// 2 of `c`, the tests read the map within 1 of a candidate, and a merged cube
 /// lies within 2 of its selected cube (so the selected cubes connected to a
 /// candidate, whose links test 2 reads, lie within 3 of it).
-const DEPENDENCY_RADIUS: i64 = 5;
+pub(super) const DEPENDENCY_RADIUS: i64 = 5;
 
 /// `last_run` of a step that never ran.
 const NEVER: u64 = u64::MAX;
@@ -233,6 +233,15 @@ const NONE: u32 = u32::MAX;
 /// neighbourhood: every ring the passes ask for belongs to such a cube.
 const CACHED_RADIUS: i64 = 2;
 
+/// The cube layers `first..end` across `axis` (which may reach past the
+/// grid).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Layers {
+    pub axis: usize,
+    pub first: i64,
+    pub end: i64,
+}
+
 /// The map under construction and everything the tests look up.
 pub(super) struct Merger<'a> {
     pub input: MergeInput<'a>,
@@ -288,10 +297,24 @@ pub(super) struct Merger<'a> {
     nbhd_row: Vec<u32>,
     /// Active indices (or [`NONE`]) of the 27 cubes around each cached cube.
     nbhd: Vec<[u32; 27]>,
+    /// The cube layers whose selected cubes take their turns and whose
+    /// vertices the settle pass visits; the whole grid when `None` (see
+    /// [`super::slabs`]).
+    pub layers: Option<Layers>,
 }
 
 impl<'a> Merger<'a> {
     pub fn new(input: MergeInput<'a>, params: &MergeParams) -> Self {
+        Self::new_in_layers(input, params, None)
+    }
+
+    /// A merge run in which only the selected cubes of `layers` take their
+    /// turns; every selected cube's vertices are mapped to it all the same.
+    pub fn new_in_layers(
+        input: MergeInput<'a>,
+        params: &MergeParams,
+        layers: Option<Layers>,
+    ) -> Self {
         let n = input.scan.active.len();
         assert_eq!(
             input.isov.len(),
@@ -346,6 +369,7 @@ impl<'a> Merger<'a> {
             boundary: None,
             nbhd_row: vec![NONE; n],
             nbhd: Vec::new(),
+            layers,
         };
         // Buckets reach from -1 (a dependency box below cube 0) to the one
         // holding the last cube plus the dependency radius.
@@ -356,31 +380,54 @@ impl<'a> Merger<'a> {
         let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
         let listed = input.selection.order.iter().map(|&c| c as usize);
         let mut seen = vec![false; n];
+        let mut selected = Vec::new();
         for c in listed.chain(0..n) {
             if is_selected(c) && !seen[c] {
                 seen[c] = true;
                 for v in m.vertices(c as u32) {
                     m.target[v as usize] = Some(c as u32);
                 }
-                if input.isov[c].kind == FeatureKind::Corner {
-                    m.zero_d.push(c as u32);
-                } else {
-                    m.one_d.push(c as u32);
-                }
+                selected.push(c as u32);
                 let p = m.coords(c as u32);
                 m.buckets
                     .entry(p.map(|x| x.div_euclid(BUCKET)))
                     .or_default()
                     .push(c as u32);
+                if !m.in_layers(c as u32) {
+                    continue;
+                }
+                if input.isov[c].kind == FeatureKind::Corner {
+                    m.zero_d.push(c as u32);
+                } else {
+                    m.one_d.push(c as u32);
+                }
             }
         }
         m.cache_neighbourhoods();
-        for c in m.selected_in_order() {
+        for c in selected {
             for v in m.vertices(c) {
                 m.add_links(v);
             }
         }
         m
+    }
+
+    /// The active cubes with x in `x - r ..= x + r` of the row `(y, z)` of
+    /// cube coordinates (rows outside the grid have none).
+    fn active_in_row(&self, x: i64, y: i64, z: i64, r: i64) -> std::ops::Range<usize> {
+        let d = self.cube_dims;
+        if y < 0 || y >= d[1] || z < 0 || z >= d[2] {
+            return 0..0;
+        }
+        let (x0, x1) = ((x - r).max(0), (x + r).min(d[0] - 1));
+        if x0 > x1 {
+            return 0..0;
+        }
+        let first = self
+            .input
+            .grid
+            .cube_index(x0 as usize, y as usize, z as usize);
+        self.input.scan.active_in_run(first, (x1 - x0 + 1) as usize)
     }
 
     /// Fill the neighbourhood tables for the cubes near the selected cubes.
@@ -391,12 +438,10 @@ impl<'a> Merger<'a> {
             let p = self.coords(c);
             for dz in -r..=r {
                 for dy in -r..=r {
-                    for dx in -r..=r {
-                        if let Some(a) = self.cube_at([p[0] + dx, p[1] + dy, p[2] + dz]) {
-                            if self.nbhd_row[a as usize] == NONE {
-                                self.nbhd_row[a as usize] = rows.len() as u32;
-                                rows.push(a);
-                            }
+                    for a in self.active_in_row(p[0], p[1] + dy, p[2] + dz, r) {
+                        if self.nbhd_row[a] == NONE {
+                            self.nbhd_row[a] = rows.len() as u32;
+                            rows.push(a as u32);
                         }
                     }
                 }
@@ -409,19 +454,24 @@ impl<'a> Merger<'a> {
             .map(|&a| {
                 let p = this.coords(a);
                 let mut cubes = [NONE; 27];
-                for (i, slot) in cubes.iter_mut().enumerate() {
-                    let d = [
-                        (i % 3) as i64 - 1,
-                        ((i / 3) % 3) as i64 - 1,
-                        (i / 9) as i64 - 1,
-                    ];
-                    if let Some(x) = this.cube_at([p[0] + d[0], p[1] + d[1], p[2] + d[2]]) {
-                        *slot = x;
+                for dz in -1..=1 {
+                    for dy in -1..=1 {
+                        for b in this.active_in_row(p[0], p[1] + dy, p[2] + dz, 1) {
+                            let dx = this.coords(b as u32)[0] - p[0];
+                            cubes[nbhd_index([dx, dy, dz])] = b as u32;
+                        }
                     }
                 }
                 cubes
             })
             .collect();
+    }
+
+    /// True when active cube `a` lies in [`Self::layers`].
+    #[inline]
+    pub fn in_layers(&self, a: u32) -> bool {
+        self.layers
+            .is_none_or(|l| (l.first..l.end).contains(&self.coords(a)[l.axis]))
     }
 
     /// The finished map, per dual vertex.

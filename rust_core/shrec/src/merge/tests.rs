@@ -756,12 +756,17 @@ fn result_does_not_depend_on_the_thread_count() {
 /// Deterministic noise inside, large values on the grid boundary: every
 /// configuration and cubes with up to four vertices occur.
 fn noise(seed: u64, n: usize) -> Volume {
+    noise_box(seed, [n; 3])
+}
+
+/// [`noise`] on a grid of `dims` vertices.
+fn noise_box(seed: u64, dims: [usize; 3]) -> Volume {
     let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    let g = Grid::new([n; 3], [1.0; 3], [0.0; 3]).unwrap();
+    let g = Grid::new(dims, [1.0; 3], [0.0; 3]).unwrap();
     let mut v = Vec::new();
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
                 s ^= s << 13;
                 s ^= s >> 7;
                 s ^= s << 17;
@@ -777,28 +782,32 @@ fn noise(seed: u64, n: usize) -> Volume {
     Volume::new(g, v).unwrap()
 }
 
+/// A well-spaced selection on `fx`: every fifth free cube, alternately 0D
+/// and 1D, located up to 0.6 outside the cube centre.
+fn select_every_fifth(fx: &mut Fixture) {
+    let g = *fx.volume.grid();
+    for a in (0..fx.scan.active.len()).step_by(5) {
+        if fx.selection.state[a] != CubeState::Free {
+            continue;
+        }
+        let p = g.cube_coords(fx.scan.active[a]);
+        let wobble = |t: usize| ((a * 7 + t * 13) % 11) as f64 / 10.0 - 0.1;
+        let loc = [0, 1, 2].map(|t| p[t] as f64 + wobble(t));
+        let kind = if a % 2 == 0 {
+            FeatureKind::Corner
+        } else {
+            FeatureKind::Edge
+        };
+        fx.select(p, kind, loc);
+    }
+}
+
 #[test]
 fn invariants_hold_on_noise() {
     for seed in 1..4u64 {
         let mut fx = Fixture::new(noise(seed, 12), 0.5);
         assert!((0..fx.scan.active.len()).any(|a| fx.dual.entry(&fx.scan, a).num_vertices() >= 3));
-        // A well-spaced selection: every fifth free cube, alternately 0D and 1D,
-        // located up to 0.6 outside the cube centre.
-        let g = *fx.volume.grid();
-        for a in (0..fx.scan.active.len()).step_by(5) {
-            if fx.selection.state[a] != CubeState::Free {
-                continue;
-            }
-            let p = g.cube_coords(fx.scan.active[a]);
-            let wobble = |t: usize| ((a * 7 + t * 13) % 11) as f64 / 10.0 - 0.1;
-            let loc = [0, 1, 2].map(|t| p[t] as f64 + wobble(t));
-            let kind = if a % 2 == 0 {
-                FeatureKind::Corner
-            } else {
-                FeatureKind::Edge
-            };
-            fx.select(p, kind, loc);
-        }
+        select_every_fifth(&mut fx);
         for params in [
             MergeParams::default(),
             MergeParams {
@@ -821,6 +830,111 @@ fn invariants_hold_on_noise() {
             assert_eq!(map, fx.merge(&params), "repeatable");
             assert_eq!(map, merge_with(&fx.input(), &params, false), "skipping");
         }
+    }
+}
+
+/// A box 6 cubes wide and 54 long along `axis` in a 12 x 12 x 60 grid, its
+/// corners selected as 0D cubes and every third cube of its edges as 1D
+/// cubes, located on the feature with a wobble of up to 0.3.
+fn long_box(axis: usize) -> Fixture {
+    let mut dims = [12; 3];
+    dims[axis] = 60;
+    let centre = |t: usize| if t == axis { 29.5 } else { 5.5 };
+    let half = |t: usize| if t == axis { 27.0 } else { 3.0 };
+    let mut fx = Fixture::new(
+        field(dims, |p| {
+            (0..3)
+                .map(|t| (p[t] - centre(t)).abs() - half(t))
+                .fold(f64::MIN, f64::max)
+        }),
+        0.0,
+    );
+    let side = |t: usize, hi: bool| {
+        let (c, h) = (centre(t), half(t));
+        if hi {
+            c + h
+        } else {
+            c - h
+        }
+    };
+    let mut n = 0usize;
+    let mut select = |fx: &mut Fixture, cube: [usize; 3], mut loc: [f64; 3], kind| {
+        n += 1;
+        loc[(n + axis) % 3] += (n % 7) as f64 / 20.0 - 0.15;
+        fx.select(cube, kind, loc);
+    };
+    for corner in 0..8 {
+        let hi = [corner & 1 == 1, corner & 2 == 2, corner & 4 == 4];
+        let loc = [0, 1, 2].map(|t| side(t, hi[t]));
+        select(
+            &mut fx,
+            loc.map(|x| x.floor() as usize),
+            loc,
+            FeatureKind::Corner,
+        );
+    }
+    for edge in 0..4 {
+        let hi = [edge & 1 == 1, edge & 2 == 2];
+        let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
+        for k in (5..54).step_by(3) {
+            let mut loc = [0.0; 3];
+            loc[axis] = k as f64 + 0.5;
+            loc[b] = side(b, hi[0]);
+            loc[c] = side(c, hi[1]);
+            select(
+                &mut fx,
+                loc.map(|x| x.floor() as usize),
+                loc,
+                FeatureKind::Edge,
+            );
+        }
+    }
+    fx
+}
+
+#[test]
+fn slabs_side_by_side_give_the_one_run_map() {
+    // A halo of one layer is too thin: the slabs must find that out at
+    // their cuts and grow their halos until they agree.
+    let plan = slabs::Plan {
+        halo: 1,
+        max_halo: 64,
+        selected_per_slab: 8,
+        min_core_halos: 4,
+    };
+    for axis in 0..3 {
+        let fx = long_box(axis);
+        let params = MergeParams::default();
+        let (target, report) = slabs::merge_in_slabs(&fx.input(), &params, &plan)
+            .expect("slabs within the largest halo");
+        assert_eq!(report.axis, axis);
+        assert!(report.cuts.len() >= 3, "{report:?}");
+
+        let one_run = merge_in_one_run(&fx.input(), &params, true);
+        assert!(one_run.target.iter().filter(|t| t.is_some()).count() > 500);
+        assert_eq!(
+            MergeMap::from_vertices(&fx.dual, target),
+            one_run,
+            "{report:?}"
+        );
+    }
+    // On noise a halo of one layer disagrees at some cuts, which must grow.
+    for seed in 1..3 {
+        let mut fx = Fixture::new(noise_box(seed, [6, 6, 32]), 0.5);
+        select_every_fifth(&mut fx);
+        let params = MergeParams::default();
+        let (target, report) = slabs::merge_in_slabs(&fx.input(), &params, &plan)
+            .expect("slabs within the largest halo");
+        assert!(
+            report.halos.iter().any(|&h| h > 1),
+            "seed {seed}: {report:?}"
+        );
+        let one_run = merge_in_one_run(&fx.input(), &params, true);
+        assert_eq!(
+            MergeMap::from_vertices(&fx.dual, target),
+            one_run,
+            "seed {seed}: {report:?}"
+        );
     }
 }
 

@@ -1,0 +1,202 @@
+//! Merging in z slabs, side by side.
+//!
+//! The passes of section 8 visit the selected cubes one after the other, and
+//! each merge can change what the next test sees, so they cannot simply be
+//! spread over threads. But what a step for a selected cube reads lies
+//! within a few cubes of it (the SHREC paper, section 7: the algorithm is
+//! local). So the grid is cut into slabs of cube layers along z; each slab
+//! runs every pass with only its own selected cubes and those of a halo of
+//! layers on either side taking turns ([`Merger::new_in_layers`]), and keeps
+//! the map of the vertices of its own layers. A selected cube missing beyond
+//! the halo changes what the slab's passes decide near the halo's far edge,
+//! and such a change can travel a few cubes per pass; the halo is there so
+//! that it dies out before it reaches the slab's own layers.
+//!
+//! That it did is checked, not assumed: two neighbouring slabs both compute
+//! the vertices of a band of layers around the cut between them, from
+//! opposite sides, and must agree on every one of them. When a pair
+//! disagrees, both run again with twice the halo; past the plan's largest
+//! halo the whole grid is merged in one run. The slabs depend only on
+//! the grid and the selection, never on the number of threads, so the map
+//! is the same however many threads run.
+
+use super::state::{Layers, Merger};
+use super::{MergeInput, MergeParams};
+use crate::features::CubeState;
+use rayon::prelude::*;
+
+/// How the grid is cut into slabs.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Plan {
+    /// Layers of halo on each side of a slab in the first attempt.
+    pub halo: i64,
+    /// Largest halo tried before merging the whole grid in one run.
+    pub max_halo: i64,
+    /// Fewest selected cubes a slab gets.
+    pub selected_per_slab: usize,
+    /// Fewest layers a slab owns, in halos.
+    pub min_core_halos: i64,
+}
+
+/// The plan merging uses.
+///
+/// - Halo 6: a merge reads the map up to 5 cubes away
+///   ([`super::state::DEPENDENCY_RADIUS`]), so a change at the far edge of
+///   the halo needs at least two steps to reach the slab's own layers.
+///   On the 54 meshes of the regression set cut into slabs of 60 selected
+///   cubes, a first halo of 4 disagreed on every one of them; 6 agreed at
+///   once on 20 of 26 and 8 on all, and wherever the slabs agreed the map
+///   was the one-run map.
+/// - At least 256 selected cubes and 8 halos of layers per slab: a slab's
+///   setup (its tables, a few milliseconds) and its halo (at most a quarter
+///   more work) stay small against its own passes.
+pub(super) const PLAN: Plan = Plan {
+    halo: 6,
+    max_halo: 48,
+    selected_per_slab: 256,
+    min_core_halos: 8,
+};
+
+/// What the slabs did, for tests.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Report {
+    /// The axis the slabs are cut across.
+    pub axis: usize,
+    /// The first layer of each slab but the first.
+    pub cuts: Vec<i64>,
+    /// The halo each slab ended with.
+    pub halos: Vec<i64>,
+}
+
+/// The cut planes (cube layers starting a slab) for the selected cubes at
+/// layers `zs` (sorted) in a grid of `layers` cube layers: slabs holding
+/// about the same number of selected cubes, at least `min_core` layers
+/// thick. Empty when one run is better.
+fn cuts(zs: &[i64], layers: i64, min_core: i64, selected_per_slab: usize) -> Vec<i64> {
+    let slabs = (zs.len() / selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
+    let mut out: Vec<i64> = Vec::new();
+    for k in 1..slabs {
+        let z = zs[k * zs.len() / slabs];
+        let low = out.last().copied().unwrap_or(0);
+        if z - low >= min_core && layers - z >= min_core {
+            out.push(z);
+        }
+    }
+    out
+}
+
+/// Section 8's merging of the whole grid in slabs side by side (see the
+/// module documentation): the map per dual vertex, or `None` when the grid
+/// is better (or, past the largest halo, only) merged in one run.
+pub(super) fn merge_in_slabs(
+    input: &MergeInput,
+    params: &MergeParams,
+    plan: &Plan,
+) -> Option<(Vec<Option<u32>>, Report)> {
+    let grid = input.grid;
+    // Across the axis with the most cube layers, z before y before x among
+    // equals: a CT stack of a few dozen slices of 512^2 is cut across y.
+    let dims = grid.cube_dims();
+    let axis = (0..3).max_by_key(|&t| dims[t]).unwrap_or(2);
+    let layers = dims[axis] as i64;
+    let layer_of = |a: usize| grid.cube_coords(input.scan.active[a])[axis] as i64;
+    let mut zs: Vec<i64> = (0..input.scan.active.len())
+        .filter(|&a| input.selection.state[a] == CubeState::Selected)
+        .map(layer_of)
+        .collect();
+    zs.sort_unstable();
+    let cuts = cuts(
+        &zs,
+        layers,
+        plan.min_core_halos * plan.halo,
+        plan.selected_per_slab,
+    );
+    if cuts.is_empty() {
+        return None;
+    }
+    let vertex_layer: Vec<i64> = input
+        .dual
+        .vertex_cube
+        .par_iter()
+        .map(|&a| layer_of(a as usize))
+        .collect();
+    // Slab k owns layers [bounds[k], bounds[k + 1]).
+    let bounds: Vec<i64> = std::iter::once(0)
+        .chain(cuts.iter().copied())
+        .chain(std::iter::once(layers))
+        .collect();
+    let slabs = bounds.len() - 1;
+    let run = |k: usize, halo: i64| {
+        let layers = Layers {
+            axis,
+            first: bounds[k] - halo,
+            end: bounds[k + 1] + halo,
+        };
+        let mut m = Merger::new_in_layers(*input, params, Some(layers));
+        m.run(params);
+        m.into_target()
+    };
+    let mut halos = vec![plan.halo; slabs];
+    let mut maps: Vec<Vec<Option<u32>>> = (0..slabs)
+        .into_par_iter()
+        .map(|k| run(k, halos[k]))
+        .collect();
+    loop {
+        // Cut k lies between slabs k and k + 1: both must give every vertex
+        // of the band around it the same target.
+        let mut again = vec![false; slabs];
+        for (k, &cut) in cuts.iter().enumerate() {
+            let band = (halos[k].min(halos[k + 1]) / 2).max(1);
+            let (below, above) = (&maps[k], &maps[k + 1]);
+            let agree = vertex_layer
+                .iter()
+                .zip(below.iter().zip(above))
+                .all(|(z, (b, a))| !(cut - band..cut + band).contains(z) || b == a);
+            if !agree {
+                again[k] = true;
+                again[k + 1] = true;
+            }
+        }
+        if !again.contains(&true) {
+            break;
+        }
+        let again: Vec<usize> = (0..slabs).filter(|&k| again[k]).collect();
+        for &k in &again {
+            halos[k] *= 2;
+            if halos[k] > plan.max_halo {
+                return None;
+            }
+        }
+        let fresh: Vec<Vec<Option<u32>>> = again.par_iter().map(|&k| run(k, halos[k])).collect();
+        for (k, map) in again.into_iter().zip(fresh) {
+            maps[k] = map;
+        }
+    }
+    let owner = |z: i64| bounds[1..].partition_point(|&b| b <= z);
+    let target = vertex_layer
+        .iter()
+        .enumerate()
+        .map(|(v, &z)| maps[owner(z)][v])
+        .collect();
+    Some((target, Report { axis, cuts, halos }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cuts_balance_selected_cubes_and_keep_slabs_thick() {
+        // 2048 selected cubes spread over 200 layers: four slabs.
+        let zs: Vec<i64> = (0..2048).map(|i| i * 200 / 2048).collect();
+        assert_eq!(cuts(&zs, 200, 16, 512), vec![50, 100, 150]);
+        // Too few selected cubes for two slabs.
+        assert!(cuts(&zs[..1000], 200, 16, 512).is_empty());
+        // Crowded into three layers: one cut through them, none closer than
+        // 16 layers to it.
+        let crowded: Vec<i64> = (0..2048).map(|i| 100 + i * 3 / 2048).collect();
+        assert_eq!(cuts(&crowded, 200, 16, 512), vec![100]);
+        // A grid too thin for two slabs of 16 layers.
+        assert!(cuts(&zs, 31, 16, 512).is_empty());
+    }
+}
