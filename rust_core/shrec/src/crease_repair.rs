@@ -462,23 +462,31 @@ impl<'a> Collapser<'a> {
 
     /// The live triangles around `v`, with `tent` applied when given.
     pub fn star(&self, v: u32, tent: Option<&Tentative>) -> Vec<[u32; 3]> {
+        let live = |t: &[u32; 3]| *t != GONE;
+        let Some(tent) = tent else {
+            return self.around[v as usize]
+                .iter()
+                .map(|&id| self.triangles[id as usize])
+                .filter(live)
+                .collect();
+        };
+        if v == tent.from {
+            return Vec::new();
+        }
         let mut ids: Vec<u32> = self.around[v as usize].clone();
-        if let Some(t) = tent {
-            if v == t.from {
-                return Vec::new();
-            }
-            if v == t.into {
-                ids.extend(&self.around[t.from as usize]);
-                ids.sort_unstable();
-                ids.dedup();
-            }
+        if v == tent.into {
+            ids.extend(&self.around[tent.from as usize]);
+            ids.sort_unstable();
+            ids.dedup();
         }
         ids.into_iter()
             .map(|id| {
-                tent.and_then(|t| t.changed.iter().find(|c| c.0 == id))
+                tent.changed
+                    .iter()
+                    .find(|c| c.0 == id)
                     .map_or(self.triangles[id as usize], |c| c.1)
             })
-            .filter(|t| *t != GONE)
+            .filter(live)
             .collect()
     }
 

@@ -88,6 +88,9 @@ pub fn unfold(
             from.sort_unstable();
             let mut best: Option<((usize, usize), Tentative)> = None;
             for s in from {
+                // What the collapses of s are judged against, the same for
+                // each neighbour: computed at the first that may collapse.
+                let mut before: Option<Option<Before>> = None;
                 for n in m.neighbours(s) {
                     if !may_collapse(kinds[s as usize], kinds[n as usize]) {
                         continue;
@@ -95,7 +98,13 @@ pub fn unfold(
                     let Some(tent) = tentative(&m, s, n, cos_min_angle) else {
                         continue;
                     };
-                    let Some(score) = judge(&m, &tent, cos_fold, &across) else {
+                    let Some(b) = before
+                        .get_or_insert_with(|| Before::new(&m, s, cos_fold, &across))
+                        .as_ref()
+                    else {
+                        continue;
+                    };
+                    let Some(score) = judge(&m, &tent, b, cos_fold, &across) else {
                         continue;
                     };
                     if best.as_ref().is_none_or(|(b, _)| score < *b) {
@@ -231,48 +240,78 @@ fn tentative(m: &Collapser, s: u32, n: u32, cos_min_angle: f64) -> Option<Tentat
     })
 }
 
+/// Folded edges and vertices out of place among `vertices` (with `tent`
+/// applied when given); None when a star there is not one closed fan.
+fn count_defects(
+    m: &Collapser,
+    vertices: &[u32],
+    tent: Option<&Tentative>,
+    cos_fold: f64,
+) -> Option<(usize, usize)> {
+    let mut folds: HashSet<(u32, u32)> = HashSet::default();
+    let mut out = 0;
+    for &v in vertices {
+        let (edges, manifold) = m.edges(v, tent);
+        if edges.is_empty() {
+            continue;
+        }
+        if !manifold {
+            return None;
+        }
+        for &(o, pair) in &edges {
+            if pair.is_none_or(|(a, b)| cos_between(a, b).is_none_or(|c| c < cos_fold)) {
+                folds.insert((v.min(o), v.max(o)));
+            }
+        }
+        out += usize::from(m.irregular(v, m.sharp_degree(&edges)));
+    }
+    Some((folds.len(), out))
+}
+
+/// The mesh around a vertex `s` before any collapse of it: its ring, and
+/// the folded edges, vertices out of place and triangles across a line
+/// among the ring and `s`.
+struct Before {
+    ring: Vec<u32>,
+    folds: usize,
+    out: usize,
+    across: usize,
+}
+
+impl Before {
+    /// None when a star around `s` is not one closed fan already (such
+    /// stars are left alone).
+    fn new(m: &Collapser, s: u32, cos_fold: f64, across: &Across) -> Option<Self> {
+        let ring = m.neighbours(s);
+        let mut with_from = ring.clone();
+        with_from.push(s);
+        let (folds, out) = count_defects(m, &with_from, None, cos_fold)?;
+        let across = across.around(m, &with_from, None);
+        Some(Self {
+            ring,
+            folds,
+            out,
+            across,
+        })
+    }
+}
+
 /// (folded edges, vertices out of place) around `tent` after it, when it
 /// lowers the folded edges, puts no more vertices out of place and leaves
-/// every vertex with one closed fan.
+/// every vertex with one closed fan; `before` is the mesh around
+/// `tent.from` as it is.
 fn judge(
     m: &Collapser,
     tent: &Tentative,
+    before: &Before,
     cos_fold: f64,
     across: &Across,
 ) -> Option<(usize, usize)> {
-    let ring = m.neighbours(tent.from);
-    let count = |vertices: &[u32], tent: Option<&Tentative>| {
-        let mut folds: HashSet<(u32, u32)> = HashSet::default();
-        let mut out = 0;
-        for &v in vertices {
-            let (edges, manifold) = m.edges(v, tent);
-            if edges.is_empty() {
-                continue;
-            }
-            if !manifold {
-                return None;
-            }
-            for &(o, pair) in &edges {
-                if pair.is_none_or(|(a, b)| cos_between(a, b).is_none_or(|c| c < cos_fold)) {
-                    folds.insert((v.min(o), v.max(o)));
-                }
-            }
-            out += usize::from(m.irregular(v, m.sharp_degree(&edges)));
-        }
-        Some((folds.len(), out))
-    };
-    let mut with_from = ring.clone();
-    with_from.push(tent.from);
-    // Stars that are not one fan already are left alone.
-    let (folds_before, out_before) = count(&with_from, None)?;
-    let (folds_after, out_after) = count(&ring, Some(tent))?;
-    let (across_before, across_after) = (
-        across.around(m, &with_from, None),
-        across.around(m, &ring, Some(tent)),
-    );
-    let better = (folds_after < folds_before && across_after <= across_before)
-        || (folds_after <= folds_before && across_after < across_before);
-    (better && out_after <= out_before).then_some((folds_after + across_after, out_after))
+    let (folds_after, out_after) = count_defects(m, &before.ring, Some(tent), cos_fold)?;
+    let across_after = across.around(m, &before.ring, Some(tent));
+    let better = (folds_after < before.folds && across_after <= before.across)
+        || (folds_after <= before.folds && across_after < before.across);
+    (better && out_after <= before.out).then_some((folds_after + across_after, out_after))
 }
 
 /// A triangle whose normal is within this angle (degrees) of the line of

@@ -40,24 +40,29 @@ const MAX_PASSES: usize = 8;
 /// The edges with other than one triangle each way, but the open edges
 /// (one triangle) where the grid boundary cuts the surface, sorted.
 fn pinched_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
-    // Per edge: triangles using it forward minus backward, and in all.
-    let mut sides: HashMap<(u32, u32), (i32, u32)> =
-        HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let e = sides.entry((a.min(b), a.max(b))).or_default();
-            e.0 += if a < b { 1 } else { -1 };
-            e.1 += 1;
-        }
-    }
-    let mut edges: Vec<(u32, u32)> = sides
-        .iter()
-        .filter(|(_, &(dir, n))| n > 2 || (n == 2 && dir != 0))
-        .map(|(k, _)| *k)
+    use rayon::prelude::*;
+    // (undirected edge, +1 forward or -1 backward) per triangle side, sorted
+    // by edge: a flat array sorts in parallel, where a map of every edge of
+    // the mesh was the repair's largest cost on a CT scan.
+    let mut sides: Vec<(u64, i32)> = triangles
+        .par_iter()
+        .flat_map_iter(|t| {
+            (0..3).map(move |k| {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+                (key, if a < b { 1 } else { -1 })
+            })
+        })
         .collect();
-    edges.sort_unstable();
-    edges
+    sides.par_sort_unstable_by_key(|s| s.0);
+    sides
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter(|run| {
+            let dir: i32 = run.iter().map(|s| s.1).sum();
+            run.len() > 2 || (run.len() == 2 && dir != 0)
+        })
+        .map(|run| ((run[0].0 >> 32) as u32, run[0].0 as u32))
+        .collect()
 }
 
 /// The pinched edges and singular vertices of the whole mesh, in order.

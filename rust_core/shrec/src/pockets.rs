@@ -205,6 +205,28 @@ fn area_and_volume(ts: impl Iterator<Item = [u32; 3]>, positions: &[[f64; 3]]) -
 /// Vertices whose triangles form more than one fan (or an open fan and
 /// something else): the link of the vertex is not one cycle.
 pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
+    let largest = triangles.iter().flatten().max().map_or(0, |&m| m as usize);
+    if largest > 8 * triangles.len() + 64 {
+        // A few triangles of a large mesh (the pinch repair judges its
+        // changes on such pieces): number their vertices afresh, so the
+        // per-vertex tables are as long as the piece, not the mesh.
+        let mut ids: Vec<u32> = triangles.iter().flatten().copied().collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let local: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|v| ids.partition_point(|&x| x < v) as u32))
+            .collect();
+        return singular_in(&local)
+            .into_iter()
+            .map(|v| ids[v as usize])
+            .collect();
+    }
+    singular_in(triangles)
+}
+
+/// [`singular_vertices`] with per-vertex tables up to the largest id.
+fn singular_in(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
     let (start, tris) = vertex_stars(triangles);
     let groups: Vec<(u32, &[u32])> = start
         .windows(2)
@@ -214,6 +236,7 @@ pub fn singular_vertices(triangles: &[[u32; 3]]) -> rustc_hash::FxHashSet<u32> {
         .collect();
     groups
         .par_iter()
+        .with_min_len(64)
         .map_init(
             || (Vec::new(), Vec::new(), Vec::new()),
             |(link, seen, stack): &mut (Vec<(u32, u32)>, Vec<bool>, Vec<usize>), &(v, group)| {

@@ -74,19 +74,17 @@ impl Merger<'_> {
             if list.is_empty() || !self.should_run(c, Step::BoundaryPair) {
                 continue;
             }
-            let pc = self.coords(c);
             for cell in list {
                 let a = cell.cube;
                 let p = self.coords(a);
-                for &d2 in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS) {
+                for (i, &d2) in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS).enumerate() {
                     if self.free_vertices(a).is_empty() {
                         break;
                     }
-                    let pb = add(p, d2);
-                    if !cell.regions.iter().any(|&q| on_two_boundaries(pb, pc, q)) {
+                    if cell.partners & (1 << i) == 0 {
                         continue;
                     }
-                    if let Some(b) = self.cube_at(pb) {
+                    if let Some(b) = self.cube_at(add(p, d2)) {
                         changed |= self.try_cube_pair(a, b, c);
                     }
                 }
@@ -170,7 +168,14 @@ impl Merger<'_> {
                         continue;
                     }
                     if let Some(cube) = this.cube_at(p) {
-                        list.push(BoundaryCell { cube, regions });
+                        let mut partners = 0;
+                        for (i, &d2) in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS).enumerate() {
+                            let pb = add(p, d2);
+                            if regions.iter().any(|&q| on_two_boundaries(pb, pc, q)) {
+                                partners |= 1 << i;
+                            }
+                        }
+                        list.push(BoundaryCell { cube, partners });
                     }
                 }
                 list
@@ -190,12 +195,14 @@ impl Merger<'_> {
 }
 
 /// An active cube on the boundaries of two 3x3x3 regions: that of the
-/// selected cube whose list holds it, and those of the selected cubes at
-/// `regions`.
+/// selected cube `c` whose list holds it, and that of another.
 #[derive(Debug, Clone)]
 pub(super) struct BoundaryCell {
     cube: u32,
-    regions: Vec<Coords>,
+    /// Bit `i`: the cube at offset `i` of the facet then edge offsets lies on
+    /// the boundaries of `c`'s region and of one of the others this cube's
+    /// facets lie on (a partner for the boundary pairs).
+    partners: u32,
 }
 
 fn add(p: Coords, d: Coords) -> Coords {

@@ -43,10 +43,10 @@ pub(super) struct Plan {
 /// - Halo 6: a merge reads the map up to 5 cubes away
 ///   ([`super::state::DEPENDENCY_RADIUS`]), so a change at the far edge of
 ///   the halo needs at least two steps to reach the slab's own layers.
-///   On the 54 meshes of the regression set cut into slabs of 60 selected
-///   cubes, a first halo of 4 disagreed on every one of them; 6 agreed at
-///   once on 20 of 26 and 8 on all, and wherever the slabs agreed the map
-///   was the one-run map.
+///   On the 26 volumes of the regression set with enough selected cubes
+///   for slabs of 60 (131 slabs), a first halo of 4 disagreed somewhere on
+///   every volume; with 6, 119 slabs agreed at once and the other 12 at 12,
+///   and the map was the one-run map on all 26.
 /// - At least 256 selected cubes and 8 halos of layers per slab: a slab's
 ///   setup (its tables, a few milliseconds) and its halo (at most a quarter
 ///   more work) stay small against its own passes.
