@@ -718,14 +718,20 @@ pub fn collapse_spurious_vertices(
                 into: n,
                 changed,
             };
+            // Only fewer vertices out of place than before and than the best
+            // so far can win: counting stops once that is out of reach.
+            let bound = best.as_ref().map_or(before, |b| b.0.min(before));
             let mut after = 0;
             let mut manifold = true;
             for &v in &ring {
                 let (d, ok) = m.degree(v, Some(&tent));
                 manifold &= ok;
                 after += usize::from(m.irregular(v, d));
+                if !manifold || after >= bound {
+                    break;
+                }
             }
-            if manifold && after < before && best.as_ref().is_none_or(|b| after < b.0) {
+            if manifold && after < bound {
                 best = Some((after, tent));
             }
         }

@@ -241,12 +241,15 @@ fn tentative(m: &Collapser, s: u32, n: u32, cos_min_angle: f64) -> Option<Tentat
 }
 
 /// Folded edges and vertices out of place among `vertices` (with `tent`
-/// applied when given); None when a star there is not one closed fan.
+/// applied when given); None when a star there is not one closed fan, or
+/// when either count goes past its limit in `limits` (the counting stops
+/// there).
 fn count_defects(
     m: &Collapser,
     vertices: &[u32],
     tent: Option<&Tentative>,
     cos_fold: f64,
+    limits: (usize, usize),
 ) -> Option<(usize, usize)> {
     let mut folds: HashSet<(u32, u32)> = HashSet::default();
     let mut out = 0;
@@ -264,6 +267,9 @@ fn count_defects(
             }
         }
         out += usize::from(m.irregular(v, m.sharp_degree(&edges)));
+        if folds.len() > limits.0 || out > limits.1 {
+            return None;
+        }
     }
     Some((folds.len(), out))
 }
@@ -285,7 +291,7 @@ impl Before {
         let ring = m.neighbours(s);
         let mut with_from = ring.clone();
         with_from.push(s);
-        let (folds, out) = count_defects(m, &with_from, None, cos_fold)?;
+        let (folds, out) = count_defects(m, &with_from, None, cos_fold, (usize::MAX, usize::MAX))?;
         let across = across.around(m, &with_from, None);
         Some(Self {
             ring,
@@ -307,7 +313,10 @@ fn judge(
     cos_fold: f64,
     across: &Across,
 ) -> Option<(usize, usize)> {
-    let (folds_after, out_after) = count_defects(m, &before.ring, Some(tent), cos_fold)?;
+    // More folded edges or more vertices out of place than before never
+    // pass below.
+    let limits = (before.folds, before.out);
+    let (folds_after, out_after) = count_defects(m, &before.ring, Some(tent), cos_fold, limits)?;
     let across_after = across.around(m, &before.ring, Some(tent));
     let better = (folds_after < before.folds && across_after <= before.across)
         || (folds_after <= before.folds && across_after < before.across);
