@@ -285,9 +285,12 @@ pub(super) struct Merger<'a> {
     bucket_clock: Vec<u64>,
     /// Buckets per axis of `bucket_clock`.
     bucket_dims: [i64; 3],
-    /// Per (active cube, step), `clock` when the step last started for it,
-    /// or [`NEVER`].
+    /// Per (selected cube taking turns, step), `clock` when the step last
+    /// started for it, or [`NEVER`]; the cube's row is `turn[cube]`.
     last_run: Vec<u64>,
+    /// Row in `last_run` of each selected cube taking turns (kept per turn,
+    /// not per active cube: the slabs of a large grid hold several runs).
+    turn: FxMap<u32, u32>,
     /// Skip steps whose inputs did not change (off only to test that skipping
     /// changes nothing).
     pub skip_unchanged: bool,
@@ -364,7 +367,8 @@ impl<'a> Merger<'a> {
             clock: 0,
             bucket_clock: Vec::new(),
             bucket_dims: [0; 3],
-            last_run: vec![NEVER; n * NUM_STEPS],
+            last_run: Vec::new(),
+            turn: FxMap::default(),
             skip_unchanged: true,
             boundary: None,
             nbhd_row: vec![NONE; n],
@@ -403,6 +407,10 @@ impl<'a> Merger<'a> {
                 }
             }
         }
+        for (row, c) in m.selected_in_order().into_iter().enumerate() {
+            m.turn.insert(c, row as u32);
+        }
+        m.last_run = vec![NEVER; m.turn.len() * NUM_STEPS];
         m.cache_neighbourhoods();
         for c in selected {
             for v in m.vertices(c) {
@@ -566,13 +574,19 @@ impl<'a> Merger<'a> {
         ((b[0] + 1) + d[0] * ((b[1] + 1) + d[1] * (b[2] + 1))) as usize
     }
 
+    /// Index of (`c`, `step`) in `last_run`; `c` takes turns.
+    #[inline]
+    fn run_slot(&self, c: u32, step: Step) -> usize {
+        self.turn[&c] as usize * NUM_STEPS + step as usize
+    }
+
     /// True when `step` must run for selected cube `c`: it never ran, or some
     /// selected cube within [`DEPENDENCY_RADIUS`] got a merge since it last
     /// started (a step that merged something therefore runs again). A step
     /// skipped by this rule would merge nothing. Records the start.
     pub fn should_run(&mut self, c: u32, step: Step) -> bool {
         if self.skip_unchanged {
-            let started = self.last_run[c as usize * NUM_STEPS + step as usize];
+            let started = self.last_run[self.run_slot(c, step)];
             if started != NEVER {
                 let p = self.coords(c);
                 let r = DEPENDENCY_RADIUS;
@@ -591,7 +605,8 @@ impl<'a> Merger<'a> {
                 }
             }
         }
-        self.last_run[c as usize * NUM_STEPS + step as usize] = self.clock;
+        let slot = self.run_slot(c, step);
+        self.last_run[slot] = self.clock;
         true
     }
 
