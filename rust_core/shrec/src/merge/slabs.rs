@@ -1,13 +1,14 @@
-//! Merging in z slabs, side by side.
+//! Merging in slabs of cube layers, side by side.
 //!
 //! The passes of section 8 visit the selected cubes one after the other, and
 //! each merge can change what the next test sees, so they cannot simply be
 //! spread over threads. But what a step for a selected cube reads lies
 //! within a few cubes of it (the SHREC paper, section 7: the algorithm is
-//! local). So the grid is cut into slabs of cube layers along z; each slab
-//! runs every pass with only its own selected cubes and those of a halo of
-//! layers on either side taking turns ([`Merger::new_in_layers`]), and keeps
-//! the map of the vertices of its own layers. A selected cube missing beyond
+//! local). So the grid is cut into slabs of cube layers across its longest
+//! axis; each slab runs every pass with only its own selected cubes and
+//! those of a halo of layers on either side taking turns
+//! ([`Merger::new_in_layers`]), and keeps the map of the vertices of its own
+//! layers. A selected cube missing beyond
 //! the halo changes what the slab's passes decide near the halo's far edge,
 //! and such a change can travel a few cubes per pass; the halo is there so
 //! that it dies out before it reaches the slab's own layers.
@@ -44,9 +45,10 @@ pub(super) struct Plan {
 ///   ([`super::state::DEPENDENCY_RADIUS`]), so a change at the far edge of
 ///   the halo needs at least two steps to reach the slab's own layers.
 ///   On the 26 volumes of the regression set with enough selected cubes
-///   for slabs of 60 (131 slabs), a first halo of 4 disagreed somewhere on
-///   every volume; with 6, 119 slabs agreed at once and the other 12 at 12,
-///   and the map was the one-run map on all 26.
+///   for slabs of 60 (and 2 halos of layers), a first halo of 4 (241
+///   slabs) disagreed at some cut of every volume and 174 slabs grew to 8;
+///   with 6 (166 slabs), 154 agreed at once and the other 12 at 12. The map
+///   was the one-run map every time.
 /// - At least 256 selected cubes and 8 halos of layers per slab: a slab's
 ///   setup (its tables, a few milliseconds) and its halo (at most a quarter
 ///   more work) stay small against its own passes.
@@ -69,7 +71,8 @@ pub(super) struct Report {
 }
 
 /// The cut planes (cube layers starting a slab) for the selected cubes at
-/// layers `zs` (sorted) in a grid of `layers` cube layers: slabs holding
+/// layers `zs` (sorted; layers across the cut axis, which need not be z) in
+/// a grid of `layers` cube layers: slabs holding
 /// about the same number of selected cubes, at least `min_core` layers
 /// thick. Empty when one run is better.
 fn cuts(zs: &[i64], layers: i64, min_core: i64, selected_per_slab: usize) -> Vec<i64> {
@@ -114,18 +117,37 @@ pub(super) fn merge_in_slabs(
     if cuts.is_empty() {
         return None;
     }
-    let vertex_layer: Vec<i64> = input
-        .dual
-        .vertex_cube
-        .par_iter()
-        .map(|&a| layer_of(a as usize))
-        .collect();
+    // The dual vertices by layer (a counting sort, stable in id order): a
+    // run of layers is a run of this list, so each slab keeps the map of
+    // its own layers and halo only, not of the whole grid.
+    let mut layer_start = vec![0usize; layers as usize + 1];
+    for &a in &input.dual.vertex_cube {
+        layer_start[layer_of(a as usize) as usize + 1] += 1;
+    }
+    for l in 0..layers as usize {
+        layer_start[l + 1] += layer_start[l];
+    }
+    let mut by_layer = vec![0u32; input.dual.vertex_cube.len()];
+    let mut next = layer_start.clone();
+    for (v, &a) in input.dual.vertex_cube.iter().enumerate() {
+        let l = layer_of(a as usize) as usize;
+        by_layer[next[l]] = v as u32;
+        next[l] += 1;
+    }
+    // Position in `by_layer` where layer `l` starts (clamped to the grid).
+    let at = |l: i64| layer_start[l.clamp(0, layers) as usize];
     // Slab k owns layers [bounds[k], bounds[k + 1]).
     let bounds: Vec<i64> = std::iter::once(0)
         .chain(cuts.iter().copied())
         .chain(std::iter::once(layers))
         .collect();
     let slabs = bounds.len() - 1;
+    // A slab's map: the targets of by_layer[at(first)..at(end)], its own
+    // layers and halo.
+    struct SlabMap {
+        first: i64,
+        targets: Vec<Option<u32>>,
+    }
     let run = |k: usize, halo: i64| {
         let layers = Layers {
             axis,
@@ -134,10 +156,21 @@ pub(super) fn merge_in_slabs(
         };
         let mut m = Merger::new_in_layers(*input, params, Some(layers));
         m.run(params);
-        m.into_target()
+        let target = m.into_target();
+        SlabMap {
+            first: layers.first,
+            targets: by_layer[at(layers.first)..at(layers.end)]
+                .iter()
+                .map(|&v| target[v as usize])
+                .collect(),
+        }
+    };
+    // The targets of slab map `m` for layers first..end (inside its range).
+    let part = |m: &'_ SlabMap, first: i64, end: i64| -> std::ops::Range<usize> {
+        at(first) - at(m.first)..at(end) - at(m.first)
     };
     let mut halos = vec![plan.halo; slabs];
-    let mut maps: Vec<Vec<Option<u32>>> = (0..slabs)
+    let mut maps: Vec<SlabMap> = (0..slabs)
         .into_par_iter()
         .map(|k| run(k, halos[k]))
         .collect();
@@ -148,11 +181,8 @@ pub(super) fn merge_in_slabs(
         for (k, &cut) in cuts.iter().enumerate() {
             let band = (halos[k].min(halos[k + 1]) / 2).max(1);
             let (below, above) = (&maps[k], &maps[k + 1]);
-            let agree = vertex_layer
-                .iter()
-                .zip(below.iter().zip(above))
-                .all(|(z, (b, a))| !(cut - band..cut + band).contains(z) || b == a);
-            if !agree {
+            let (lo, hi) = (cut - band, cut + band);
+            if below.targets[part(below, lo, hi)] != above.targets[part(above, lo, hi)] {
                 again[k] = true;
                 again[k + 1] = true;
             }
@@ -167,17 +197,21 @@ pub(super) fn merge_in_slabs(
                 return None;
             }
         }
-        let fresh: Vec<Vec<Option<u32>>> = again.par_iter().map(|&k| run(k, halos[k])).collect();
+        let fresh: Vec<SlabMap> = again.par_iter().map(|&k| run(k, halos[k])).collect();
         for (k, map) in again.into_iter().zip(fresh) {
             maps[k] = map;
         }
     }
-    let owner = |z: i64| bounds[1..].partition_point(|&b| b <= z);
-    let target = vertex_layer
-        .iter()
-        .enumerate()
-        .map(|(v, &z)| maps[owner(z)][v])
-        .collect();
+    let mut target = vec![None; by_layer.len()];
+    for (k, m) in maps.iter().enumerate() {
+        let own = part(m, bounds[k], bounds[k + 1]);
+        for (&v, &t) in by_layer[at(bounds[k])..at(bounds[k + 1])]
+            .iter()
+            .zip(&m.targets[own])
+        {
+            target[v as usize] = t;
+        }
+    }
     Some((target, Report { axis, cuts, halos }))
 }
 
