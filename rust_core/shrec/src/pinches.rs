@@ -28,7 +28,7 @@
 
 use crate::collapse::remove_opposite_pairs;
 use crate::lost_corners::collapse_quads;
-use crate::pockets::{remove_pockets, singular_vertices};
+use crate::pockets::{packed_edge_key, remove_pockets, singular_vertices};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A change of the collapse map: (dual vertex, new target) pairs.
@@ -49,8 +49,7 @@ fn pinched_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
         .flat_map_iter(|t| {
             (0..3).map(move |k| {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
-                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                (key, if a < b { 1 } else { -1 })
+                (packed_edge_key(a, b), if a < b { 1 } else { -1 })
             })
         })
         .collect();

@@ -34,7 +34,7 @@ fn edge_key(a: u32, b: u32) -> (u32, u32) {
     (a.min(b), a.max(b))
 }
 
-fn packed_edge_key(a: u32, b: u32) -> u64 {
+pub(crate) fn packed_edge_key(a: u32, b: u32) -> u64 {
     (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
 }
 

@@ -228,7 +228,6 @@ impl NrrdSlabReader {
         self.grid.origin()
     }
 
-    /// The grid of the whole volume, for setting up blocks.
     /// Whether layers can be read in any order at no extra cost (raw
     /// data, read by seeking); a compressed or text stream read backward
     /// starts again from its beginning.
@@ -236,6 +235,7 @@ impl NrrdSlabReader {
         matches!(self.access, Access::Raw { .. })
     }
 
+    /// The grid of the whole volume, for setting up blocks.
     pub fn grid(&self) -> Grid {
         self.grid
     }

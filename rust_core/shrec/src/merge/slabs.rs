@@ -8,10 +8,10 @@
 //! axis; each slab runs every pass with only its own selected cubes and
 //! those of a halo of layers on either side taking turns
 //! ([`Merger::new_in_layers`]), and keeps the map of the vertices of its own
-//! layers. A selected cube missing beyond
-//! the halo changes what the slab's passes decide near the halo's far edge,
-//! and such a change can travel a few cubes per pass; the halo is there so
-//! that it dies out before it reaches the slab's own layers.
+//! layers. A selected cube missing beyond the halo changes what the slab's
+//! passes decide near the halo's far edge, and such a change can travel a
+//! few cubes per pass; the halo is there so that it dies out before it
+//! reaches the slab's own layers.
 //!
 //! That it did is checked, not assumed: two neighbouring slabs both compute
 //! the vertices of a band of layers around the cut between them, from
@@ -70,16 +70,16 @@ pub(super) struct Report {
     pub halos: Vec<i64>,
 }
 
-/// The cut planes (cube layers starting a slab) for the selected cubes at
-/// layers `zs` (sorted; layers across the cut axis, which need not be z) in
-/// a grid of `layers` cube layers: slabs holding
-/// about the same number of selected cubes, at least `min_core` layers
-/// thick. Empty when one run is better.
-fn cuts(zs: &[i64], layers: i64, min_core: i64, selected_per_slab: usize) -> Vec<i64> {
-    let slabs = (zs.len() / selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
+/// The cut planes (cube layers starting a slab) for the selected cubes in
+/// layers `selected` (sorted, across the cut axis) of a grid of `layers`
+/// cube layers: slabs holding about the same number of selected cubes, at
+/// least `min_core` layers thick. Empty when one run is better.
+fn cuts(selected: &[i64], layers: i64, min_core: i64, selected_per_slab: usize) -> Vec<i64> {
+    let slabs =
+        (selected.len() / selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
     let mut out: Vec<i64> = Vec::new();
     for k in 1..slabs {
-        let z = zs[k * zs.len() / slabs];
+        let z = selected[k * selected.len() / slabs];
         let low = out.last().copied().unwrap_or(0);
         if z - low >= min_core && layers - z >= min_core {
             out.push(z);
@@ -103,13 +103,13 @@ pub(super) fn merge_in_slabs(
     let axis = (0..3).max_by_key(|&t| dims[t]).unwrap_or(2);
     let layers = dims[axis] as i64;
     let layer_of = |a: usize| grid.cube_coords(input.scan.active[a])[axis] as i64;
-    let mut zs: Vec<i64> = (0..input.scan.active.len())
+    let mut selected: Vec<i64> = (0..input.scan.active.len())
         .filter(|&a| input.selection.state[a] == CubeState::Selected)
         .map(layer_of)
         .collect();
-    zs.sort_unstable();
+    selected.sort_unstable();
     let cuts = cuts(
-        &zs,
+        &selected,
         layers,
         plan.min_core_halos * plan.halo,
         plan.selected_per_slab,
