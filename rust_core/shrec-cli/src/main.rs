@@ -62,7 +62,11 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    let result = match cli.command {
+    // On a worker of the pool, not beside it: a parallel step called from
+    // outside the pool parks this thread and wakes it when done, which the
+    // selection's hundreds of small parallel classes paid for each time
+    // (0.045 -> 0.021 s on the 200^3 Flange, 2 threads).
+    let result = rayon::scope(|_| match cli.command {
         Command::Gen(a) => commands::gen(a),
         Command::Extract(a) => commands::extract(a),
         Command::Grad(a) => commands::grad(a),
@@ -70,7 +74,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => commands::eval(a),
         Command::Suite(a) => commands::suite(a),
         Command::Bench(a) => bench::bench(a),
-    };
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

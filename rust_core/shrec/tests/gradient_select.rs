@@ -6,6 +6,7 @@
 use shrec::cube::{corner_offset, edge_corners};
 use shrec::gradient::select::{MissingRegion, SUPPORTED_NEIGHBOURHOODS};
 use shrec::gradient::{plane_at, GradientPlane, GradientSelector, PLANE_BOX_HALF_WIDTH};
+use shrec::scan::CubeScan;
 use shrec::{Error, Gradients, Grid, Volume};
 use std::collections::BTreeSet;
 
@@ -343,13 +344,22 @@ fn k3_matches_the_old_algorithm() {
             for seed in [None, Some(1), Some(2)] {
                 let (volume, gradients) =
                     sample(grid, f, |p| seed.is_some_and(|s| scattered(s, 30)(p)));
+                // From the scalars, and from the active-cube scan's
+                // configuration bytes (the path extraction takes).
+                let scan = CubeScan::new(&volume, 0.0);
                 let mut selector = GradientSelector::new(&volume, &gradients, 0.0, 3).unwrap();
-                let mut out = Vec::new();
+                let mut scanned = GradientSelector::new(&volume, &gradients, 0.0, 3)
+                    .unwrap()
+                    .with_scan(&scan);
+                let (mut out, mut from_scan) = (Vec::new(), Vec::new());
                 let cubes = active_cubes(&volume);
                 assert!(!cubes.is_empty());
                 for c in cubes {
-                    selector.select(grid.cube_index(c[0], c[1], c[2]), &mut out);
+                    let cube = grid.cube_index(c[0], c[1], c[2]);
+                    selector.select(cube, &mut out);
                     assert_eq!(out, old_k3(&volume, &gradients, 0.0, c), "cube {c:?}");
+                    scanned.select(cube, &mut from_scan);
+                    assert_eq!(from_scan, out, "cube {c:?}");
                 }
             }
         }

@@ -222,42 +222,66 @@ impl<'a> GradientSelector<'a> {
         out.clear();
         let grid = self.volume.grid();
         let c = grid.cube_coords(cube);
-        self.candidates.clear();
-        let (volume, isovalue, scan) = (self.volume, self.isovalue, self.scan);
-        let candidates = &mut self.candidates;
-        let mut push = |n: [usize; 3]| match scan {
-            Some(scan) => push_active_edge_endpoints_of(
-                grid,
-                scan.config(grid.cube_index(n[0], n[1], n[2])),
-                n,
-                candidates,
-            ),
-            None => push_active_edge_endpoints(volume, isovalue, n, candidates),
-        };
-        push(c);
-        let cd = grid.cube_dims();
-        for axis in 0..3 {
-            if c[axis] > 0 {
-                let mut n = c;
-                n[axis] -= 1;
-                push(n);
-            }
-            if c[axis] + 1 < cd[axis] {
-                let mut n = c;
-                n[axis] += 1;
-                push(n);
-            }
-        }
-        // A vertex shared by several active edges gives one plane, not several.
-        self.candidates.sort_unstable();
-        self.candidates.dedup();
         let centre = [c[0] as f64 + 0.5, c[1] as f64 + 0.5, c[2] as f64 + 0.5];
-        for &v in &self.candidates {
-            if let Some(plane) = plane_at(grid, self.volume, self.gradients, self.isovalue, v) {
+        let mut consider = |v: usize, p: [usize; 3]| {
+            if let Some(plane) =
+                plane_at_coords(grid, self.volume, self.gradients, self.isovalue, v, p)
+            {
                 if plane.meets_box(centre, PLANE_BOX_HALF_WIDTH) {
                     out.push(plane);
                 }
             }
+        };
+        let cd = grid.cube_dims();
+        let mut neighbours = [c; 7];
+        let mut count = 1;
+        for axis in 0..3 {
+            if c[axis] > 0 {
+                neighbours[count][axis] -= 1;
+                count += 1;
+            }
+            if c[axis] + 1 < cd[axis] {
+                neighbours[count][axis] += 1;
+                count += 1;
+            }
+        }
+        let neighbours = &neighbours[..count];
+        if let Some(scan) = self.scan {
+            // Every candidate lies in the 4 x 4 x 4 vertices from c - 1 to
+            // c + 2: one bit each, x fastest like vertex ids, so the set bits
+            // in order are the candidates sorted by id, each once however
+            // many active edges it ends.
+            let lo = c.map(|x| x as i64 - 1);
+            let mut bits = 0u64;
+            for n in neighbours {
+                let mut ends =
+                    ACTIVE_EDGE_ENDS[scan.config(grid.cube_index(n[0], n[1], n[2])) as usize];
+                while ends != 0 {
+                    let corner = ends.trailing_zeros() as usize;
+                    ends &= ends - 1;
+                    let o = corner_offset(corner);
+                    let l: [i64; 3] = std::array::from_fn(|t| (n[t] + o[t]) as i64 - lo[t]);
+                    bits |= 1 << (l[0] + 4 * (l[1] + 4 * l[2]));
+                }
+            }
+            while bits != 0 {
+                let l = bits.trailing_zeros() as i64;
+                bits &= bits - 1;
+                let p = [l % 4, (l / 4) % 4, l / 16].map(|x| x as usize);
+                let p: [usize; 3] = std::array::from_fn(|t| (lo[t] + p[t] as i64) as usize);
+                consider(grid.vertex_index(p[0], p[1], p[2]), p);
+            }
+            return;
+        }
+        self.candidates.clear();
+        for &n in neighbours {
+            push_active_edge_endpoints(self.volume, self.isovalue, n, &mut self.candidates);
+        }
+        // A vertex shared by several active edges gives one plane, not several.
+        self.candidates.sort_unstable();
+        self.candidates.dedup();
+        for &v in &self.candidates {
+            consider(v, grid.vertex_coords(v));
         }
     }
 
@@ -443,12 +467,24 @@ pub fn plane_at(
     isovalue: f64,
     v: usize,
 ) -> Option<GradientPlane> {
-    let [i, j, k] = grid.vertex_coords(v);
-    let g = gradients.get_at(v, [i, j, k])?;
+    plane_at_coords(grid, volume, gradients, isovalue, v, grid.vertex_coords(v))
+}
+
+/// [`plane_at`] for vertex `v` at grid coordinates `p` (which must be `v`'s).
+#[inline]
+fn plane_at_coords(
+    grid: &Grid,
+    volume: &Volume,
+    gradients: &Gradients,
+    isovalue: f64,
+    v: usize,
+    p: [usize; 3],
+) -> Option<GradientPlane> {
+    let g = gradients.get_at(v, p)?;
     let s = grid.spacing();
     Some(GradientPlane {
         vertex: v,
-        position: [i as f64, j as f64, k as f64],
+        position: p.map(|x| x as f64),
         gradient: [
             f64::from(g[0]) * s[0],
             f64::from(g[1]) * s[1],
@@ -458,9 +494,28 @@ pub fn plane_at(
     })
 }
 
+/// Per configuration byte (bit k set when corner k is at or above the
+/// isovalue), the corners that end an active edge of the cube.
+const ACTIVE_EDGE_ENDS: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut config = 0;
+    while config < 256 {
+        let mut e = 0;
+        while e < 12 {
+            let (lo, hi) = edge_corners(e);
+            if (config >> lo) & 1 != (config >> hi) & 1 {
+                table[config] |= (1 << lo) | (1 << hi);
+            }
+            e += 1;
+        }
+        config += 1;
+    }
+    table
+};
+
 /// The endpoints of the active edges of cube `c` from its configuration
 /// byte (bit k set when corner k is at or above the isovalue), in edge
-/// order; [`push_active_edge_endpoints`] when the byte comes from the scan.
+/// order.
 fn push_active_edge_endpoints_of(grid: &Grid, config: u8, c: [usize; 3], out: &mut Vec<usize>) {
     if config == 0 || config == 255 {
         return;

@@ -234,19 +234,49 @@ fn r5_offsets() -> Vec<Coords> {
 /// Facets (bit `2 axis + side`) of the cube at `p` that lie on the boundary
 /// of the 3x3x3 region around the cube at `s`.
 pub(super) fn boundary_facets(p: Coords, s: Coords) -> u8 {
+    let d = [p[0] - s[0], p[1] - s[1], p[2] - s[2]];
+    // Only cubes of the 5x5x5 region around s have a facet on the boundary
+    // of the 3x3x3 one; the table answers for them, since extended merging
+    // asks millions of times.
+    if d.iter().any(|x| x.abs() > 2) {
+        return 0;
+    }
+    FACETS[((d[2] + 2) * 25 + (d[1] + 2) * 5 + (d[0] + 2)) as usize]
+}
+
+/// [`offset_facets`] for each offset of the 5x5x5 region, x fastest.
+const FACETS: [u8; 125] = {
+    let mut table = [0u8; 125];
+    let mut i = 0;
+    while i < 125 {
+        let d = [
+            (i % 5) as i64 - 2,
+            ((i / 5) % 5) as i64 - 2,
+            (i / 25) as i64 - 2,
+        ];
+        table[i] = offset_facets(d);
+        i += 1;
+    }
+    table
+};
+
+/// [`boundary_facets`] of the cube at offset `d` from the selected cube.
+const fn offset_facets(d: Coords) -> u8 {
     let mut mask = 0u8;
-    for a in 0..3 {
+    let mut a = 0;
+    while a < 3 {
         let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-        if (p[b] - s[b]).abs() > 1 || (p[c] - s[c]).abs() > 1 {
-            continue;
+        if d[b].abs() <= 1 && d[c].abs() <= 1 {
+            // Facet (a, 0) is the square at p[a]; facet (a, 1) the one at
+            // p[a] + 1. The region's boundary planes are at s[a] - 1 and
+            // s[a] + 2.
+            match d[a] {
+                -1 | 2 => mask |= 1 << (2 * a),
+                -2 | 1 => mask |= 1 << (2 * a + 1),
+                _ => {}
+            }
         }
-        // Facet (a, 0) is the square at p[a]; facet (a, 1) the one at p[a] + 1.
-        // The region's boundary planes are at s[a] - 1 and s[a] + 2.
-        match p[a] - s[a] {
-            -1 | 2 => mask |= 1 << (2 * a),
-            -2 | 1 => mask |= 1 << (2 * a + 1),
-            _ => {}
-        }
+        a += 1;
     }
     mask
 }

@@ -37,6 +37,9 @@ pub(super) struct Plan {
     pub selected_per_slab: usize,
     /// Fewest layers a slab owns, in halos.
     pub min_core_halos: i64,
+    /// Most selected cubes a slab's first halo may hold, as a share of
+    /// those of its own layers.
+    pub max_halo_share: f64,
 }
 
 /// The plan merging uses.
@@ -49,14 +52,19 @@ pub(super) struct Plan {
 ///   slabs) disagreed at some cut of every volume and 174 slabs grew to 8;
 ///   with 6 (166 slabs), 154 agreed at once and the other 12 at 12. The map
 ///   was the one-run map every time.
-/// - At least 256 selected cubes and 8 halos of layers per slab: a slab's
-///   setup (its tables, a few milliseconds) and its halo (at most a quarter
-///   more work) stay small against its own passes.
+/// - At least 256 selected cubes per slab, and at most a quarter more in
+///   its halo: a slab's setup (its tables, a few milliseconds) and its halo
+///   stay small against its own passes. The halo's share, not the slab's
+///   thickness, is what costs: a part's sharp edges crowd into a few dozen
+///   layers (the Flange's 1871 selected cubes lie within 95 of its 199),
+///   where 12 layers of halo hold as many selected cubes as 48 layers of
+///   the grid as a whole.
 pub(super) const PLAN: Plan = Plan {
     halo: 6,
     max_halo: 48,
     selected_per_slab: 256,
-    min_core_halos: 8,
+    min_core_halos: 2,
+    max_halo_share: 0.25,
 };
 
 /// What the slabs did, for tests.
@@ -72,20 +80,35 @@ pub(super) struct Report {
 
 /// The cut planes (cube layers starting a slab) for the selected cubes in
 /// layers `selected` (sorted, across the cut axis) of a grid of `layers`
-/// cube layers: slabs holding about the same number of selected cubes, at
-/// least `min_core` layers thick. Empty when one run is better.
-fn cuts(selected: &[i64], layers: i64, min_core: i64, selected_per_slab: usize) -> Vec<i64> {
-    let slabs =
-        (selected.len() / selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
-    let mut out: Vec<i64> = Vec::new();
-    for k in 1..slabs {
-        let z = selected[k * selected.len() / slabs];
-        let low = out.last().copied().unwrap_or(0);
-        if z - low >= min_core && layers - z >= min_core {
-            out.push(z);
+/// cube layers: the most slabs, each with at least `plan.selected_per_slab`
+/// selected cubes and `plan.min_core_halos` halos of layers, that hold about
+/// the same number of selected cubes and whose first halos hold at most
+/// `plan.max_halo_share` of their own. Empty when one run is better.
+fn cuts(selected: &[i64], layers: i64, plan: &Plan) -> Vec<i64> {
+    let min_core = plan.min_core_halos * plan.halo;
+    let below = |l: i64| selected.partition_point(|&z| z < l) as f64;
+    let most =
+        (selected.len() / plan.selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
+    for slabs in (2..=most).rev() {
+        let cuts: Vec<i64> = (1..slabs)
+            .map(|k| selected[k * selected.len() / slabs])
+            .collect();
+        let bounds: Vec<i64> = std::iter::once(0)
+            .chain(cuts.iter().copied())
+            .chain(std::iter::once(layers))
+            .collect();
+        let fits = bounds.windows(2).all(|b| {
+            let (first, end) = (b[0], b[1]);
+            let own = below(end) - below(first);
+            let halo =
+                below(first) - below(first - plan.halo) + below(end + plan.halo) - below(end);
+            end - first >= min_core && halo <= plan.max_halo_share * own
+        });
+        if fits {
+            return cuts;
         }
     }
-    out
+    Vec::new()
 }
 
 /// Section 8's merging of the whole grid in slabs side by side (see the
@@ -108,12 +131,7 @@ pub(super) fn merge_in_slabs(
         .map(layer_of)
         .collect();
     selected.sort_unstable();
-    let cuts = cuts(
-        &selected,
-        layers,
-        plan.min_core_halos * plan.halo,
-        plan.selected_per_slab,
-    );
+    let cuts = cuts(&selected, layers, plan);
     if cuts.is_empty() {
         return None;
     }
@@ -220,17 +238,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cuts_balance_selected_cubes_and_keep_slabs_thick() {
-        // 2048 selected cubes spread over 200 layers: four slabs.
-        let zs: Vec<i64> = (0..2048).map(|i| i * 200 / 2048).collect();
-        assert_eq!(cuts(&zs, 200, 16, 512), vec![50, 100, 150]);
+    fn cuts_balance_selected_cubes_and_keep_halos_small() {
+        let plan = Plan {
+            halo: 4,
+            max_halo: 32,
+            selected_per_slab: 512,
+            min_core_halos: 4,
+            max_halo_share: 0.25,
+        };
+        // 2048 selected cubes spread evenly over 200 layers: four slabs, each
+        // halo holding 8 layers' worth against 50 (or 4 against 50 at the
+        // ends).
+        let spread: Vec<i64> = (0..2048).map(|i| i * 200 / 2048).collect();
+        assert_eq!(cuts(&spread, 200, &plan), vec![50, 100, 150]);
         // Too few selected cubes for two slabs.
-        assert!(cuts(&zs[..1000], 200, 16, 512).is_empty());
-        // Crowded into three layers: one cut through them, none closer than
-        // 16 layers to it.
-        let crowded: Vec<i64> = (0..2048).map(|i| 100 + i * 3 / 2048).collect();
-        assert_eq!(cuts(&crowded, 200, 16, 512), vec![100]);
+        assert!(cuts(&spread[..1000], 200, &plan).is_empty());
+        // Crowded into 40 layers: four slabs of 10 would put 8 layers of
+        // halo around each middle one, and three 13 or 14: two slabs of 20.
+        let crowded: Vec<i64> = (0..2048).map(|i| 80 + i * 40 / 2048).collect();
+        assert_eq!(cuts(&crowded, 200, &plan), vec![100]);
+        // Crowded into three layers: any cut puts the halo over all of them.
+        let packed: Vec<i64> = (0..2048).map(|i| 100 + i * 3 / 2048).collect();
+        assert!(cuts(&packed, 200, &plan).is_empty());
         // A grid too thin for two slabs of 16 layers.
-        assert!(cuts(&zs, 31, 16, 512).is_empty());
+        assert!(cuts(&spread, 31, &plan).is_empty());
     }
 }

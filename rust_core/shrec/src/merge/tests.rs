@@ -901,6 +901,7 @@ fn slabs_side_by_side_give_the_one_run_map() {
         max_halo: 64,
         selected_per_slab: 8,
         min_core_halos: 4,
+        max_halo_share: 1.0,
     };
     for axis in 0..3 {
         let fx = long_box(axis);
