@@ -60,7 +60,9 @@ pub fn unmerged_positions(
             }
         }
     };
+    use rayon::prelude::*;
     (0..dual.num_vertices())
+        .into_par_iter()
         .map(|v| {
             let a = dual.vertex_cube[v] as usize;
             let several = dual.vertices_of(a).len() > 1;

@@ -92,28 +92,29 @@ impl DualVertices {
     /// (`c.centroid` of section 4 when the cube has one vertex).
     pub fn centroids(&self, volume: &Volume, scan: &CubeScan, isovalue: f64) -> Vec<[f64; 3]> {
         let grid = volume.grid();
-        let per_cube: Vec<Vec<[f64; 3]>> = (0..scan.active.len())
+        // Vertex by vertex, straight into place: a cube with several
+        // vertices reads its edges once per vertex, which is rare.
+        (0..self.num_vertices())
             .into_par_iter()
-            .map(|a| {
+            .map(|v| {
+                let a = self.vertex_cube[v] as usize;
+                let slot = v - self.first_vertex[a] as usize;
                 let entry = self.entry(scan, a);
                 let cube = scan.active[a];
-                let mut sums = vec![[0.0f64; 4]; entry.num_vertices()];
+                let mut sum = [0.0f64; 4];
                 for e in 0..12 {
-                    if let Some(v) = entry.edge_vertex(e) {
+                    if entry.edge_vertex(e) == Some(slot) {
                         let (va, vb) = cube_edge_vertices(grid, cube, e);
                         let p = edge_crossing(grid, volume, va, vb, isovalue);
                         for t in 0..3 {
-                            sums[v][t] += p[t];
+                            sum[t] += p[t];
                         }
-                        sums[v][3] += 1.0;
+                        sum[3] += 1.0;
                     }
                 }
-                sums.iter()
-                    .map(|s| [s[0] / s[3], s[1] / s[3], s[2] / s[3]])
-                    .collect()
+                [sum[0] / sum[3], sum[1] / sum[3], sum[2] / sum[3]]
             })
-            .collect();
-        per_cube.concat()
+            .collect()
     }
 }
 

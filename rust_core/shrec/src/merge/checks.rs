@@ -36,13 +36,16 @@ impl Merger<'_> {
     /// selected cube `c`, cheapest first.
     pub fn check(&self, v: Vert, c: u32) -> Result<(), Reject> {
         self.test_corner_claim(v, c)?;
-        self.test_connection(v, c)?;
+        // Tests 1, 2 and 3 all start from the selected cubes connected to v.
+        let connected = self.connected_selected(v);
+        if connected.binary_search(&c).is_err() {
+            return Err(Reject::NotConnected);
+        }
         self.test_ambiguous_facets(v, c)?;
-        self.test_manifold(v, c)?;
-        self.test_between(v, c)?;
+        self.manifold_among(v, c, &connected)?;
+        self.between_among(c, &connected)?;
         self.test_tangent_plane(v, c)?;
-        self.test_small_angle(v, c)?;
-        self.test_fold(v, c)
+        self.test_distortion(v, c)
     }
 
     /// With [`super::MergeParams::tangent_plane_reach`]: `c`'s vertex lies
@@ -97,8 +100,13 @@ impl Merger<'_> {
     /// Test 2: for each selected `c' != c` connected to both `v` and `c`, some
     /// quadrilateral around `v` has corners mapped to `c` and to `c'`.
     pub fn test_manifold(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.manifold_among(v, c, &self.connected_selected(v))
+    }
+
+    /// Test 2 with `connected`, the selected cubes connected to `v`.
+    fn manifold_among(&self, v: Vert, c: u32, connected: &[u32]) -> Result<(), Reject> {
         let a = self.cube_of(v);
-        for other in self.connected_selected(v) {
+        for &other in connected {
             if other == c || !self.selected_connected(other, c) {
                 continue;
             }
@@ -119,13 +127,19 @@ impl Merger<'_> {
 
     /// Test 3: when `c` is a 1D cube, no other selected 1D cube connected to
     /// `v` may lie between `c` and a third one.
+    #[cfg(test)]
     pub fn test_between(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.between_among(c, &self.connected_selected(v))
+    }
+
+    /// Test 3 with `connected`, the selected cubes connected to the vertex.
+    fn between_among(&self, c: u32, connected: &[u32]) -> Result<(), Reject> {
         if self.is_zero_d(c) {
             return Ok(());
         }
-        let others: Vec<Coords> = self
-            .connected_selected(v)
-            .into_iter()
+        let others: Vec<Coords> = connected
+            .iter()
+            .copied()
             .filter(|&s| s != c && !self.is_zero_d(s))
             .map(|s| self.coords(s))
             .collect();

@@ -81,10 +81,28 @@ impl Merger<'_> {
 
     /// Test 4: no tested triangle `(w, w', w'')` has an angle below the
     /// minimum at `w'` or at `w''`.
+    #[cfg(test)]
     pub fn test_small_angle(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.small_angle_on(&self.test_triangles(v, c), c)
+    }
+
+    /// Test 5: every tested triangle passes the normal test or the
+    /// orientation test.
+    pub fn test_fold(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        self.fold_on(&self.test_triangles(v, c), c)
+    }
+
+    /// Tests 4 and 5 on the same triangles, found once.
+    pub fn test_distortion(&self, v: Vert, c: u32) -> Result<(), Reject> {
+        let triangles = self.test_triangles(v, c);
+        self.small_angle_on(&triangles, c)?;
+        self.fold_on(&triangles, c)
+    }
+
+    /// Test 4 on `triangles` (those of [`Self::test_triangles`]).
+    fn small_angle_on(&self, triangles: &[TestTriangle], c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
-        let ok = self
-            .test_triangles(v, c)
+        let ok = triangles
             .iter()
             .all(|t| small_angle_ok(w, t.w1, t.w2, self.min_angle));
         if ok {
@@ -94,11 +112,10 @@ impl Merger<'_> {
         }
     }
 
-    /// Test 5: every tested triangle passes the normal test or the
-    /// orientation test.
-    pub fn test_fold(&self, v: Vert, c: u32) -> Result<(), Reject> {
+    /// Test 5 on `triangles` (those of [`Self::test_triangles`]).
+    fn fold_on(&self, triangles: &[TestTriangle], c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
-        let ok = self.test_triangles(v, c).iter().all(|t| {
+        let ok = triangles.iter().all(|t| {
             normal_ok(t.tilde, w, t.w1, t.w2, self.max_normal_change)
                 || orientation_ok(w, t.w1, t.w2, t.centres, t.axis)
         });

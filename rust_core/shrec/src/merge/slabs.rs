@@ -37,8 +37,8 @@ pub(super) struct Plan {
     pub selected_per_slab: usize,
     /// Fewest layers a slab owns, in halos.
     pub min_core_halos: i64,
-    /// Most selected cubes a slab's first halo may hold, as a share of
-    /// those of its own layers.
+    /// Most selected cubes the slabs' first halos may hold together, as a
+    /// share of all selected cubes.
     pub max_halo_share: f64,
 }
 
@@ -53,12 +53,17 @@ pub(super) struct Plan {
 ///   with 6 (166 slabs), 154 agreed at once and the other 12 at 12. The map
 ///   was the one-run map every time.
 /// - At least 256 selected cubes per slab, and at most a quarter more in
-///   its halo: a slab's setup (its tables, a few milliseconds) and its halo
-///   stay small against its own passes. The halo's share, not the slab's
+///   the halos: a slab's setup (its tables, a few milliseconds) and the
+///   halos stay small against the passes. The halos' share, not the slabs'
 ///   thickness, is what costs: a part's sharp edges crowd into a few dozen
 ///   layers (the Flange's 1871 selected cubes lie within 95 of its 199),
 ///   where 12 layers of halo hold as many selected cubes as 48 layers of
-///   the grid as a whole.
+///   the grid as a whole. The share is that of all the halos, not of each
+///   slab's: a slab that must run again (its cut disagreed) costs less
+///   when there are more of them. The Cranium scan (6410 selected cubes in
+///   255 layers) gets 3 slabs, all agreeing at a halo of 6, where a limit
+///   per slab left 2 whose cut disagreed, so both ran again with 12
+///   (merging 2.2 s against 3.2 s, 2 threads).
 pub(super) const PLAN: Plan = Plan {
     halo: 6,
     max_halo: 48,
@@ -82,28 +87,41 @@ pub(super) struct Report {
 /// layers `selected` (sorted, across the cut axis) of a grid of `layers`
 /// cube layers: the most slabs, each with at least `plan.selected_per_slab`
 /// selected cubes and `plan.min_core_halos` halos of layers, that hold about
-/// the same number of selected cubes and whose first halos hold at most
-/// `plan.max_halo_share` of their own. Empty when one run is better.
+/// the same number of selected cubes and whose first halos together hold at
+/// most `plan.max_halo_share` of them all. Empty when one run is better.
 fn cuts(selected: &[i64], layers: i64, plan: &Plan) -> Vec<i64> {
     let min_core = plan.min_core_halos * plan.halo;
     let below = |l: i64| selected.partition_point(|&z| z < l) as f64;
+    // The layer within a halo of `l` with the fewest selected cubes within a
+    // halo of it (the nearest to `l` among equals): the slabs on either side
+    // of a cut there hold fewer selected cubes twice, and fewer merges near
+    // the cut can differ between them.
+    let sparse_near = |l: i64| {
+        (l - plan.halo..=l + plan.halo)
+            .filter(|&m| m > 0 && m < layers)
+            .min_by_key(|&m| {
+                let near = selected.partition_point(|&z| z < m + plan.halo)
+                    - selected.partition_point(|&z| z < m - plan.halo);
+                (near, (m - l).abs(), m)
+            })
+            .unwrap_or(l)
+    };
     let most =
         (selected.len() / plan.selected_per_slab.max(1)).min((layers / min_core.max(1)) as usize);
     for slabs in (2..=most).rev() {
         let cuts: Vec<i64> = (1..slabs)
-            .map(|k| selected[k * selected.len() / slabs])
+            .map(|k| sparse_near(selected[k * selected.len() / slabs]))
             .collect();
         let bounds: Vec<i64> = std::iter::once(0)
             .chain(cuts.iter().copied())
             .chain(std::iter::once(layers))
             .collect();
-        let fits = bounds.windows(2).all(|b| {
-            let (first, end) = (b[0], b[1]);
-            let own = below(end) - below(first);
-            let halo =
-                below(first) - below(first - plan.halo) + below(end + plan.halo) - below(end);
-            end - first >= min_core && halo <= plan.max_halo_share * own
-        });
+        let thick = bounds.windows(2).all(|b| b[1] - b[0] >= min_core);
+        let halos: f64 = bounds
+            .windows(2)
+            .map(|b| below(b[0]) - below(b[0] - plan.halo) + below(b[1] + plan.halo) - below(b[1]))
+            .sum();
+        let fits = thick && halos <= plan.max_halo_share * selected.len() as f64;
         if fits {
             return cuts;
         }
@@ -242,17 +260,27 @@ mod tests {
         let plan = Plan {
             halo: 4,
             max_halo: 32,
-            selected_per_slab: 512,
+            selected_per_slab: 490,
             min_core_halos: 4,
             max_halo_share: 0.25,
         };
-        // 2048 selected cubes spread evenly over 200 layers: four slabs, each
+        // 2000 selected cubes spread evenly over 200 layers: four slabs, each
         // halo holding 8 layers' worth against 50 (or 4 against 50 at the
         // ends).
-        let spread: Vec<i64> = (0..2048).map(|i| i * 200 / 2048).collect();
+        let spread: Vec<i64> = (0..2000).map(|i| i / 10).collect();
         assert_eq!(cuts(&spread, 200, &plan), vec![50, 100, 150]);
+        // A sparse layer within a halo of a quantile takes the cut: without
+        // layers 103 to 105 the median falls in layer 98, and a cut at 102
+        // has 5 layers of selected cubes within its halo instead of 8.
+        let gap: Vec<i64> = spread
+            .iter()
+            .copied()
+            .filter(|&z| !(103..=105).contains(&z))
+            .collect();
+        assert_eq!(gap[gap.len() / 2], 98);
+        assert_eq!(cuts(&gap, 200, &plan)[1], 102);
         // Too few selected cubes for two slabs.
-        assert!(cuts(&spread[..1000], 200, &plan).is_empty());
+        assert!(cuts(&spread[..960], 200, &plan).is_empty());
         // Crowded into 40 layers: four slabs of 10 would put 8 layers of
         // halo around each middle one, and three 13 or 14: two slabs of 20.
         let crowded: Vec<i64> = (0..2048).map(|i| 80 + i * 40 / 2048).collect();

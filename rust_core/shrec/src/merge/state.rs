@@ -279,12 +279,17 @@ pub(super) struct Merger<'a> {
     cube_dims: Coords,
     /// Number of merges committed so far.
     clock: u64,
-    /// Per bucket of selected cubes: `clock` at the last merge into one of
-    /// them (0: none yet), dense over the buckets with one to spare on each
-    /// side, since a dependency box may start at bucket -1 ([`Self::bucket_slot`]).
-    bucket_clock: Vec<u64>,
-    /// Buckets per axis of `bucket_clock`.
-    bucket_dims: [i64; 3],
+    /// Per selected cube taking turns (by its row, see [`Self::turn`]):
+    /// `clock` at the last merge into it (0: none yet).
+    merged_at: Vec<u64>,
+    /// `clock` at the last merge into a selected cube not taking turns (0:
+    /// none yet); every step runs again after one.
+    merged_elsewhere_at: u64,
+    /// Per selected cube taking turns (by row): the rows of the selected
+    /// cubes taking turns within [`DEPENDENCY_RADIUS`] of it, itself
+    /// included, as `near_rows[near_start[row]..near_start[row + 1]]`.
+    near_start: Vec<u32>,
+    near_rows: Vec<u32>,
     /// Per (selected cube taking turns, step), `clock` when the step last
     /// started for it, or [`NEVER`]; the cube's row is `turn[cube]`.
     last_run: Vec<u64>,
@@ -365,8 +370,10 @@ impl<'a> Merger<'a> {
             one_d: Vec::new(),
             cube_dims: [cd[0] as i64, cd[1] as i64, cd[2] as i64],
             clock: 0,
-            bucket_clock: Vec::new(),
-            bucket_dims: [0; 3],
+            merged_at: Vec::new(),
+            merged_elsewhere_at: 0,
+            near_start: Vec::new(),
+            near_rows: Vec::new(),
             last_run: Vec::new(),
             turn: FxMap::default(),
             skip_unchanged: true,
@@ -375,12 +382,6 @@ impl<'a> Merger<'a> {
             nbhd: Vec::new(),
             layers,
         };
-        // Buckets reach from -1 (a dependency box below cube 0) to the one
-        // holding the last cube plus the dependency radius.
-        m.bucket_dims = m
-            .cube_dims
-            .map(|d| (d - 1 + DEPENDENCY_RADIUS).max(0).div_euclid(BUCKET) + 3);
-        m.bucket_clock = vec![0; m.bucket_dims.iter().product::<i64>() as usize];
         let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
         let listed = input.selection.order.iter().map(|&c| c as usize);
         let mut seen = vec![false; n];
@@ -411,6 +412,8 @@ impl<'a> Merger<'a> {
             m.turn.insert(c, row as u32);
         }
         m.last_run = vec![NEVER; m.turn.len() * NUM_STEPS];
+        m.merged_at = vec![0; m.turn.len()];
+        m.find_near_rows();
         m.cache_neighbourhoods();
         for c in selected {
             for v in m.vertices(c) {
@@ -562,16 +565,27 @@ impl<'a> Merger<'a> {
         self.target[v as usize] = Some(c);
         self.add_links(v);
         self.clock += 1;
-        let bucket = self.coords(c).map(|x| x.div_euclid(BUCKET));
-        let slot = self.bucket_slot(bucket);
-        self.bucket_clock[slot] = self.clock;
+        match self.turn.get(&c) {
+            Some(&row) => self.merged_at[row as usize] = self.clock,
+            None => self.merged_elsewhere_at = self.clock,
+        }
     }
 
-    /// Index of bucket `b` in `bucket_clock`.
-    #[inline]
-    fn bucket_slot(&self, b: Coords) -> usize {
-        let d = self.bucket_dims;
-        ((b[0] + 1) + d[0] * ((b[1] + 1) + d[1] * (b[2] + 1))) as usize
+    /// Fill [`Self::near_rows`].
+    fn find_near_rows(&mut self) {
+        let mut start = Vec::with_capacity(self.turn.len() + 1);
+        let mut rows = Vec::new();
+        start.push(0);
+        for c in self.selected_in_order() {
+            for s in self.selected_near(self.coords(c), DEPENDENCY_RADIUS) {
+                if let Some(&row) = self.turn.get(&s) {
+                    rows.push(row);
+                }
+            }
+            start.push(rows.len() as u32);
+        }
+        self.near_start = start;
+        self.near_rows = rows;
     }
 
     /// Index of (`c`, `step`) in `last_run`; `c` takes turns.
@@ -586,20 +600,14 @@ impl<'a> Merger<'a> {
     /// skipped by this rule would merge nothing. Records the start.
     pub fn should_run(&mut self, c: u32, step: Step) -> bool {
         if self.skip_unchanged {
-            let started = self.last_run[self.run_slot(c, step)];
+            let row = self.turn[&c] as usize;
+            let started = self.last_run[row * NUM_STEPS + step as usize];
             if started != NEVER {
-                let p = self.coords(c);
-                let r = DEPENDENCY_RADIUS;
-                let lo = p.map(|x| (x - r).div_euclid(BUCKET));
-                let hi = p.map(|x| (x + r).div_euclid(BUCKET));
-                let mut latest = 0;
-                for bz in lo[2]..=hi[2] {
-                    for by in lo[1]..=hi[1] {
-                        for bx in lo[0]..=hi[0] {
-                            latest = latest.max(self.bucket_clock[self.bucket_slot([bx, by, bz])]);
-                        }
-                    }
-                }
+                let near = self.near_start[row] as usize..self.near_start[row + 1] as usize;
+                let latest = self.near_rows[near]
+                    .iter()
+                    .map(|&r| self.merged_at[r as usize])
+                    .fold(self.merged_elsewhere_at, u64::max);
                 if latest <= started {
                     return false;
                 }
