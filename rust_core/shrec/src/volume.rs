@@ -118,16 +118,34 @@ impl Volume {
             .par_chunks(CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-                let mut bad = None;
-                for (i, &s) in chunk.iter().enumerate() {
-                    if !s.is_finite() {
-                        bad = Some(c * CHUNK + i);
-                        break;
+                // Eight lanes without a branch, which the compiler turns into
+                // vector instructions.
+                const LANES: usize = 8;
+                let (mut lo, mut hi) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
+                let mut finite = [true; LANES];
+                let mut lanes = chunk.chunks_exact(LANES);
+                for block in &mut lanes {
+                    for t in 0..LANES {
+                        lo[t] = lo[t].min(block[t]);
+                        hi[t] = hi[t].max(block[t]);
+                        finite[t] &= block[t].is_finite();
                     }
-                    lo = lo.min(s);
-                    hi = hi.max(s);
                 }
+                for &s in lanes.remainder() {
+                    lo[0] = lo[0].min(s);
+                    hi[0] = hi[0].max(s);
+                    finite[0] &= s.is_finite();
+                }
+                let bad = if finite.iter().all(|&x| x) {
+                    None
+                } else {
+                    chunk
+                        .iter()
+                        .position(|s| !s.is_finite())
+                        .map(|i| c * CHUNK + i)
+                };
+                let lo = lo.iter().copied().fold(f32::INFINITY, f32::min);
+                let hi = hi.iter().copied().fold(f32::NEG_INFINITY, f32::max);
                 (lo, hi, bad)
             })
             .reduce(
@@ -388,6 +406,52 @@ impl Gradients {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn range_is_exact_and_names_the_first_non_finite_scalar() {
+        // 131,103 vertices: two whole chunks of 65,536 and a short third,
+        // with a remainder of 7 after the lanes of eight.
+        let grid = Grid::new([131, 91, 11], [1.0; 3], [0.0; 3]).unwrap();
+        let n = grid.num_vertices();
+        let values: Vec<f32> = (0..n)
+            .map(|v| ((v as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as f32 - 8e6)
+            .collect();
+        let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let volume = Volume::new(grid, values.clone()).unwrap();
+        assert_eq!(volume.range().unwrap(), (lo, hi));
+        // The extremes in the remainder of the last chunk.
+        let mut ends = values.clone();
+        ends[n - 1] = 1e9;
+        ends[n - 2] = -1e9;
+        assert_eq!(
+            Volume::new(grid, ends).unwrap().range().unwrap(),
+            (-1e9, 1e9)
+        );
+        // Non-finite values in a lane, in the remainder, in two chunks: the
+        // first by id is named.
+        for (bad, first) in [
+            (vec![(70_000, f32::NAN)], 70_000),
+            (vec![(n - 3, f32::INFINITY)], n - 3),
+            (vec![(100_000, f32::NEG_INFINITY), (9, f32::NAN)], 9),
+            (vec![(65_535, f32::NAN), (65_536, f32::NAN)], 65_535),
+        ] {
+            let mut v = values.clone();
+            for &(at, x) in &bad {
+                v[at] = x;
+            }
+            let volume = Volume::new(grid, v).unwrap();
+            let [i, j, k] = grid.vertex_coords(first);
+            match volume.range() {
+                Err(Error::NonFiniteScalar {
+                    i: a, j: b, k: c, ..
+                }) => {
+                    assert_eq!([a, b, c], [i, j, k], "{bad:?}")
+                }
+                other => panic!("{bad:?}: {other:?}"),
+            }
+        }
+    }
 
     #[test]
     fn banded_gradients_read_their_bricks_and_nothing_else() {

@@ -1,7 +1,7 @@
 //! The plain dual contouring baseline ("dc"): one SVD vertex per cube, no
 //! swapping, plane locations, selection or merging.
 
-use super::locate::{cube_centroid, locate_in_world_metric};
+use super::locate::{cube_centroid, locate_with, Scratch};
 use super::{cube_low, distance_outside, IsovertParams};
 use crate::dual::DualVertices;
 use crate::error::Result;
@@ -40,9 +40,9 @@ pub fn dual_contouring_positions(
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
                         .ok()
                         .map(|s| s.with_scan(scan));
-                (selector, Vec::new())
+                (selector, Vec::new(), Scratch::default())
             },
-            |(selector, planes), a| {
+            |(selector, planes, scratch), a| {
                 if dual_vertices.entry(scan, a).num_vertices() != 1 {
                     return None;
                 }
@@ -52,8 +52,8 @@ pub fn dual_contouring_positions(
                 }
                 let low = cube_low(grid, cube);
                 let centroid = cube_centroid(volume, cube, params.isovalue);
-                let v =
-                    locate_in_world_metric(planes, low, centroid, params, volume.grid().spacing());
+                let spacing = volume.grid().spacing();
+                let v = locate_with(planes, low, centroid, params, spacing, scratch);
                 let location = if distance_outside(low, v.location) <= params.max_outside {
                     v.location
                 } else {

@@ -42,24 +42,25 @@ pub fn compute_isovertices(
                     GradientSelector::new(volume, gradients, params.isovalue, params.neighbourhood)
                         .ok()
                         .map(|s| s.with_scan(scan));
-                (selector, Vec::new())
+                (selector, Vec::new(), Scratch::default())
             },
-            |(selector, planes), &cube| {
+            |(selector, planes, scratch), &cube| {
                 if let Some(selector) = selector.as_mut() {
                     selector.select(cube, planes);
                 }
                 let low = cube_low(volume.grid(), cube);
                 let centroid = cube_centroid(volume, cube, params.isovalue);
-                locate_in_world_metric(planes, low, centroid, params, volume.grid().spacing())
+                let spacing = volume.grid().spacing();
+                locate_with(planes, low, centroid, params, spacing, scratch)
             },
         )
         .collect();
     Ok(out)
 }
 
-/// The planes whose normals lie within
+/// Fill `kept` with the planes whose normals lie within
 /// [`IsovertParams::smooth_plane_agreement_deg`] of the fitted normal `n` of
-/// a smooth cube, when that excludes some but not all of them.
+/// a smooth cube; true when that excludes some but not all of them.
 ///
 /// Near a sharp edge a smooth cube can pick up a plane or two of the other
 /// face: too few to make a second large singular value, enough to tilt the
@@ -72,22 +73,25 @@ fn agreeing_planes(
     planes: &[GradientPlane],
     n: [f64; 3],
     params: &IsovertParams,
-) -> Option<Vec<GradientPlane>> {
+    kept: &mut Vec<GradientPlane>,
+) -> bool {
+    kept.clear();
     let limit = params.smooth_plane_agreement_deg;
     if !(limit > 0.0 && limit < 90.0) {
-        return None;
+        return false;
     }
     let cos_limit = limit.to_radians().cos();
     let agree = |p: &GradientPlane| {
         let len = dot(p.gradient, p.gradient).sqrt();
         len > 0.0 && (dot(p.gradient, n) / len).abs() >= cos_limit
     };
-    let kept: Vec<GradientPlane> = planes.iter().filter(|p| agree(p)).copied().collect();
-    (!kept.is_empty() && kept.len() < planes.len()).then_some(kept)
+    kept.extend(planes.iter().filter(|p| agree(p)));
+    !kept.is_empty() && kept.len() < planes.len()
 }
 
-/// The planes whose foot points lie within `reach` of the nearest foot point
-/// to `p`, when that excludes some of them (all in world proportions).
+/// Fill `kept` with the planes whose foot points lie within `reach` of the
+/// nearest foot point to `p` (all in world proportions); true when that
+/// excludes some of them.
 ///
 /// The plane of grid vertex v, g . (x - v) + s - sigma = 0, is the tangent
 /// plane at its foot point f = v - (s - sigma) g / |g|^2, which for the
@@ -102,27 +106,32 @@ fn nearest_foot_planes(
     planes: &[GradientPlane],
     p: [f64; 3],
     reach: f64,
-) -> Option<Vec<GradientPlane>> {
+    distances: &mut Vec<f64>,
+    kept: &mut Vec<GradientPlane>,
+) -> bool {
+    kept.clear();
     if reach.is_nan() || reach < 0.0 {
-        return None;
+        return false;
     }
     let distance = |q: &GradientPlane| {
         let f = q.foot();
         let d: [f64; 3] = std::array::from_fn(|t| f[t] - p[t]);
         dot(d, d).sqrt()
     };
-    let distances: Vec<f64> = planes.iter().map(distance).collect();
+    distances.clear();
+    distances.extend(planes.iter().map(distance));
     let nearest = distances.iter().copied().fold(f64::INFINITY, f64::min);
     if !nearest.is_finite() {
-        return None;
+        return false;
     }
-    let kept: Vec<GradientPlane> = planes
-        .iter()
-        .zip(&distances)
-        .filter(|(_, &d)| d <= nearest + reach)
-        .map(|(q, _)| *q)
-        .collect();
-    (kept.len() < planes.len()).then_some(kept)
+    kept.extend(
+        planes
+            .iter()
+            .zip(distances.iter())
+            .filter(|(_, &d)| d <= nearest + reach)
+            .map(|(q, _)| *q),
+    );
+    kept.len() < planes.len()
 }
 
 /// [`IsovertParams::smooth_foot_reach`] in world units: cubes of the finest
@@ -171,9 +180,10 @@ fn surface_point_near(
     if reach.is_nan() || reach < 0.0 {
         return None;
     }
-    let near = nearest_foot_planes(world, to_w(centroid), reach);
+    let (mut distances, mut near) = (Vec::new(), Vec::new());
+    let some_far = nearest_foot_planes(world, to_w(centroid), reach, &mut distances, &mut near);
     let fit = PlaneSvd::new(
-        near.as_deref().unwrap_or(world),
+        if some_far { &near } else { world },
         to_w(centre_of(low)),
         params.normalize_gradients,
         params.singular_value_threshold,
@@ -218,17 +228,54 @@ pub fn locate_in_world_metric(
     params: &IsovertParams,
     spacing: [f64; 3],
 ) -> IsoVertex {
+    locate_with(
+        planes,
+        low,
+        centroid,
+        params,
+        spacing,
+        &mut Scratch::default(),
+    )
+}
+
+/// Buffers [`locate_with`] reuses from cube to cube.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    world: Vec<GradientPlane>,
+    kept: Vec<GradientPlane>,
+    distances: Vec<f64>,
+}
+
+/// [`locate_in_world_metric`] with buffers kept between cubes.
+pub(crate) fn locate_with(
+    planes: &[GradientPlane],
+    low: [f64; 3],
+    centroid: [f64; 3],
+    params: &IsovertParams,
+    spacing: [f64; 3],
+    scratch: &mut Scratch,
+) -> IsoVertex {
     let to_w = |p: [f64; 3]| std::array::from_fn(|t| p[t] * spacing[t]);
     let to_g = |p: [f64; 3]| std::array::from_fn(|t| p[t] / spacing[t]);
-    let world: Vec<GradientPlane> = planes
-        .iter()
-        .map(|p| GradientPlane {
+    let Scratch {
+        world,
+        kept,
+        distances,
+    } = scratch;
+    // On a unit grid the planes are already in world proportions (x * 1
+    // and x / 1 are x).
+    let world: &[GradientPlane] = if spacing == [1.0; 3] {
+        planes
+    } else {
+        world.clear();
+        world.extend(planes.iter().map(|p| GradientPlane {
             vertex: p.vertex,
             position: to_w(p.position),
             gradient: to_g(p.gradient),
             offset: p.offset,
-        })
-        .collect();
+        }));
+        world
+    };
     let centre = centre_of(low);
     let smooth_at_centroid = IsoVertex {
         location: centroid,
@@ -239,7 +286,7 @@ pub fn locate_in_world_metric(
         normal: None,
     };
     let Some(svd) = PlaneSvd::new(
-        &world,
+        world,
         to_w(centre),
         params.normalize_gradients,
         params.singular_value_threshold,
@@ -251,15 +298,16 @@ pub fn locate_in_world_metric(
     let (location, kind, sharp_line) = match svd.num_large() {
         1 => {
             normal = Some(svd.principal_direction());
-            let refit =
-                agreeing_planes(&world, svd.principal_direction(), params).and_then(|agree| {
+            let refit = agreeing_planes(world, svd.principal_direction(), params, kept)
+                .then(|| {
                     PlaneSvd::new(
-                        &agree,
+                        kept,
                         to_w(centre),
                         params.normalize_gradients,
                         params.singular_value_threshold,
                     )
-                });
+                })
+                .flatten();
             let mut location = match refit {
                 Some(fit) if fit.num_large() == 1 => {
                     normal = Some(fit.principal_direction());
@@ -268,9 +316,9 @@ pub fn locate_in_world_metric(
                 _ => phi(centroid),
             };
             let reach = foot_reach(params, spacing);
-            if let Some(near) = nearest_foot_planes(&world, to_w(location), reach) {
+            if nearest_foot_planes(world, to_w(location), reach, distances, kept) {
                 let fit = PlaneSvd::new(
-                    &near,
+                    kept,
                     to_w(centre),
                     params.normalize_gradients,
                     params.singular_value_threshold,
@@ -318,7 +366,7 @@ pub fn locate_in_world_metric(
     }
     let (surface_point, normal) = match kind {
         FeatureKind::Smooth => (location, normal),
-        _ => surface_point_near(&world, low, centroid, params, spacing).unwrap_or((centroid, None)),
+        _ => surface_point_near(world, low, centroid, params, spacing).unwrap_or((centroid, None)),
     };
     IsoVertex {
         location,
