@@ -141,20 +141,28 @@ pub(crate) fn sharp_graph(
         let t = triangles[t as usize];
         normal(p(t[0]), p(t[1]), p(t[2]))
     };
+    // The sharp edges, each with whether it has one triangle each way; in
+    // the map's order, which the counts and the sorted list do not see.
+    use rayon::prelude::*;
+    let sharp: Vec<((u32, u32), bool)> = index
+        .count
+        .par_iter()
+        .filter_map(|(&(x, y), &count)| {
+            let pair = match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
+                (Some(&t), Some(&u)) if count == 2 => Some((t, u)),
+                _ => None,
+            };
+            pair.is_none_or(|(t, u)| is_sharp(tri_normal(t), tri_normal(u), cos_sharp))
+                .then_some(((x, y), pair.is_some()))
+        })
+        .collect();
     let mut degree = vec![0u32; positions.len()];
     let mut edges = Vec::new();
-    for (&(x, y), &count) in &index.count {
-        let pair = match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
-            (Some(&t), Some(&u)) if count == 2 => Some((t, u)),
-            _ => None,
-        };
-        let sharp = pair.is_none_or(|(t, u)| is_sharp(tri_normal(t), tri_normal(u), cos_sharp));
-        if sharp {
-            degree[x as usize] += 1;
-            degree[y as usize] += 1;
-            if pair.is_some() {
-                edges.push((x, y));
-            }
+    for &((x, y), paired) in &sharp {
+        degree[x as usize] += 1;
+        degree[y as usize] += 1;
+        if paired {
+            edges.push((x, y));
         }
     }
     edges.sort_unstable();

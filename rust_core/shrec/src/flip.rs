@@ -107,16 +107,32 @@ pub(crate) struct EdgeIndex {
 
 impl EdgeIndex {
     pub fn new(triangles: &[[u32; 3]]) -> Self {
-        let mut half = HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
-        let mut count: HashMap<(u32, u32), u32> =
-            HashMap::with_capacity_and_hasher(triangles.len() * 3 / 2 + 1, Default::default());
-        for (t, tri) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                half.insert((a, b), t as u32);
-                *count.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
+        // The two maps are independent: one thread each.
+        let (half, count) = rayon::join(
+            || {
+                let mut half =
+                    HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
+                for (t, tri) in triangles.iter().enumerate() {
+                    for k in 0..3 {
+                        half.insert((tri[k], tri[(k + 1) % 3]), t as u32);
+                    }
+                }
+                half
+            },
+            || {
+                let mut count: HashMap<(u32, u32), u32> = HashMap::with_capacity_and_hasher(
+                    triangles.len() * 3 / 2 + 1,
+                    Default::default(),
+                );
+                for tri in triangles {
+                    for k in 0..3 {
+                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                        *count.entry((a.min(b), a.max(b))).or_default() += 1;
+                    }
+                }
+                count
+            },
+        );
         Self { half, count }
     }
 
@@ -154,7 +170,6 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
     let cos_cap = params.cap_angle_deg.to_radians().cos();
     let cos_fold = params.fold_angle_deg.to_radians().cos();
     let mut index = EdgeIndex::new(triangles);
-    let p = |v: u32| positions[v as usize];
     let mut candidates: Vec<(u32, u32)> = index
         .count
         .iter()
@@ -162,50 +177,48 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
         .map(|(&e, _)| e)
         .collect();
     candidates.sort_unstable();
+    // What the first sweep decides for an edge depends only on its two
+    // triangles, their apexes and whether the apexes are joined. Until a
+    // flip touches one of those four vertices that is as it was before the
+    // sweep, so the edges are judged against the mesh as it came, in
+    // parallel, and the sweep judges again only those some flip came near.
+    // Per candidate: whether it is due, and the apexes of its triangles
+    // (`u32::MAX` when it has no consistently oriented pair).
+    let before: Vec<(bool, [u32; 2])> = {
+        use rayon::prelude::*;
+        let (index, triangles) = (&index, &*triangles);
+        candidates
+            .par_iter()
+            .map(|&(a, c)| {
+                let due = judge(index, triangles, positions, (a, c), cos_cap, cos_fold).is_some();
+                let apexes = match (index.half.get(&(a, c)), index.half.get(&(c, a))) {
+                    (Some(&t1), Some(&t2)) => [
+                        apex(triangles[t1 as usize], a, c),
+                        apex(triangles[t2 as usize], a, c),
+                    ],
+                    _ => [u32::MAX; 2],
+                };
+                (due, apexes)
+            })
+            .collect()
+    };
+    let mut touched_vertex = vec![false; positions.len()];
     let mut flips = 0;
-    for _ in 0..params.max_sweeps {
+    for sweep in 0..params.max_sweeps {
         let mut touched: Vec<(u32, u32)> = Vec::new();
-        for &(a, c) in &candidates {
-            // t1 holds a -> c, t2 holds c -> a: a consistently oriented
-            // manifold edge. Anything else is left alone.
-            let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a))) else {
+        for (i, &(a, c)) in candidates.iter().enumerate() {
+            if sweep == 0 && !before[i].0 && untouched([a, c], before[i].1, &touched_vertex) {
+                continue;
+            }
+            let Some((t1, t2, b, d)) =
+                judge(&index, triangles, positions, (a, c), cos_cap, cos_fold)
+            else {
                 continue;
             };
-            if index.count.get(&(a, c)) != Some(&2) {
-                continue;
-            }
-            let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
-            let b = apex(tri1, a, c);
-            let d = apex(tri2, a, c);
-            if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
-                continue;
-            }
-            let (pa, pb, pc, pd) = (p(a), p(b), p(c), p(d));
-            let n1 = normal(pa, pc, pb);
-            let n2 = normal(pc, pa, pd);
-            let cap = cos_at(pb, pa, pc).is_some_and(|x| x <= cos_cap)
-                || cos_at(pd, pa, pc).is_some_and(|x| x <= cos_cap);
-            let fold = cos_between(n1, n2).is_some_and(|x| x < cos_fold);
-            if !(cap || fold) {
-                continue;
-            }
-            // New pair: (b, a, d) and (d, c, b).
-            let m1 = normal(pb, pa, pd);
-            let m2 = normal(pd, pc, pb);
-            let old_sum = add(n1, n2);
-            let faces_on = |m: V| cos_between(m, old_sum).is_some_and(|x| x > 0.0);
-            let new_fold = cos_between(m1, m2).is_none_or(|x| x < cos_fold);
-            if new_fold || !faces_on(m1) || !faces_on(m2) {
-                continue;
-            }
-            let old_quality = min_angle_cos(pa, pc, pb).max(min_angle_cos(pc, pa, pd));
-            let new_quality = min_angle_cos(pb, pa, pd).max(min_angle_cos(pd, pc, pb));
-            // Smaller cosine of the smallest angle = larger smallest angle;
-            // a fold is worse than any angle, so it is always replaced.
-            if !(fold || new_quality < old_quality) {
-                continue;
-            }
             touched.extend(index.flip(triangles, (t1, t2), [a, b, c, d]));
+            for v in [a, b, c, d] {
+                touched_vertex[v as usize] = true;
+            }
             flips += 1;
         }
         if touched.is_empty() {
@@ -216,6 +229,69 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
         candidates = touched;
     }
     flips
+}
+
+/// True when no flip has touched the ends of an edge or the apexes of its
+/// two triangles (`u32::MAX`: it had none). A flip rewrites two triangles
+/// and touches all four of their vertices, so such an edge keeps its
+/// triangles (or its lack of a pair) and whether its apexes are joined (a
+/// flip joins and parts only vertices it touches).
+fn untouched(ends: [u32; 2], apexes: [u32; 2], touched: &[bool]) -> bool {
+    ends.iter()
+        .chain(apexes.iter().filter(|&&v| v != u32::MAX))
+        .all(|&v| !touched[v as usize])
+}
+
+/// The flip of edge `(a, c)` when it is due: its triangles `t1` (holding
+/// a -> c) and `t2` and their apexes `b` and `d`, when the edge is a
+/// consistently oriented manifold edge whose triangles are bad and whose
+/// flipped pair is better (see the module documentation).
+fn judge(
+    index: &EdgeIndex,
+    triangles: &[[u32; 3]],
+    positions: &[V],
+    (a, c): (u32, u32),
+    cos_cap: f64,
+    cos_fold: f64,
+) -> Option<(u32, u32, u32, u32)> {
+    let p = |v: u32| positions[v as usize];
+    // t1 holds a -> c, t2 holds c -> a: a consistently oriented manifold
+    // edge. Anything else is left alone.
+    let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a))) else {
+        return None;
+    };
+    if index.count.get(&(a, c)) != Some(&2) {
+        return None;
+    }
+    let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
+    let b = apex(tri1, a, c);
+    let d = apex(tri2, a, c);
+    if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
+        return None;
+    }
+    let (pa, pb, pc, pd) = (p(a), p(b), p(c), p(d));
+    let n1 = normal(pa, pc, pb);
+    let n2 = normal(pc, pa, pd);
+    let cap = cos_at(pb, pa, pc).is_some_and(|x| x <= cos_cap)
+        || cos_at(pd, pa, pc).is_some_and(|x| x <= cos_cap);
+    let fold = cos_between(n1, n2).is_some_and(|x| x < cos_fold);
+    if !(cap || fold) {
+        return None;
+    }
+    // New pair: (b, a, d) and (d, c, b).
+    let m1 = normal(pb, pa, pd);
+    let m2 = normal(pd, pc, pb);
+    let old_sum = add(n1, n2);
+    let faces_on = |m: V| cos_between(m, old_sum).is_some_and(|x| x > 0.0);
+    let new_fold = cos_between(m1, m2).is_none_or(|x| x < cos_fold);
+    if new_fold || !faces_on(m1) || !faces_on(m2) {
+        return None;
+    }
+    let old_quality = min_angle_cos(pa, pc, pb).max(min_angle_cos(pc, pa, pd));
+    let new_quality = min_angle_cos(pb, pa, pd).max(min_angle_cos(pd, pc, pb));
+    // Smaller cosine of the smallest angle = larger smallest angle; a fold
+    // is worse than any angle, so it is always replaced.
+    (fold || new_quality < old_quality).then_some((t1, t2, b, d))
 }
 
 #[cfg(test)]
@@ -300,5 +376,101 @@ mod tests {
         let before = tris.clone();
         assert_eq!(flip_bad_edges(&mut tris, &pos, &FlipParams::default()), 0);
         assert_eq!(tris, before);
+    }
+
+    /// The sweeps as they were before the first one was judged in parallel:
+    /// every edge judged in order against the current mesh.
+    fn flip_in_order(triangles: &mut [[u32; 3]], positions: &[V], params: &FlipParams) -> usize {
+        let cos_cap = params.cap_angle_deg.to_radians().cos();
+        let cos_fold = params.fold_angle_deg.to_radians().cos();
+        let mut index = EdgeIndex::new(triangles);
+        let mut candidates: Vec<(u32, u32)> = index
+            .count
+            .iter()
+            .filter(|&(_, &n)| n == 2)
+            .map(|(&e, _)| e)
+            .collect();
+        candidates.sort_unstable();
+        let mut flips = 0;
+        for _ in 0..params.max_sweeps {
+            let mut touched = Vec::new();
+            for &edge in &candidates {
+                if let Some((t1, t2, b, d)) =
+                    judge(&index, triangles, positions, edge, cos_cap, cos_fold)
+                {
+                    touched.extend(index.flip(triangles, (t1, t2), [edge.0, b, edge.1, d]));
+                    flips += 1;
+                }
+            }
+            if touched.is_empty() {
+                break;
+            }
+            touched.sort_unstable();
+            touched.dedup();
+            candidates = touched;
+        }
+        flips
+    }
+
+    #[test]
+    fn judging_ahead_flips_as_judging_in_order() {
+        // Height fields of a 24 x 24 grid of squares, each split along a
+        // pseudo-random diagonal, with rough heights and points pulled
+        // towards their neighbours: slivers and folds side by side, so
+        // that flips change what later edges see.
+        let n = 25u32;
+        for seed in 0..6u64 {
+            let hash = |i: u64| {
+                (i.wrapping_add(seed * 0x51_7cc1)
+                    .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                    >> 40) as f64
+                    / (1u64 << 24) as f64
+            };
+            let pos: Vec<V> = (0..n * n)
+                .map(|v| {
+                    let (i, j) = (f64::from(v % n), f64::from(v / n));
+                    // Towards the middle of a square's diagonal: an angle
+                    // near 180 degrees in the triangles beside it.
+                    let pull = if hash(3 * u64::from(v)) < 0.3 {
+                        0.46
+                    } else {
+                        0.0
+                    };
+                    let rough = [0.0, 0.02, 0.05, 0.1, 0.2, 30.0][seed as usize];
+                    [
+                        i - pull,
+                        j + pull + 0.02 * hash(3 * u64::from(v) + 1),
+                        rough * (hash(3 * u64::from(v) + 2) - 0.5),
+                    ]
+                })
+                .collect();
+            let mut tris = Vec::new();
+            for j in 0..n - 1 {
+                for i in 0..n - 1 {
+                    let (a, b, c, d) = (
+                        j * n + i,
+                        j * n + i + 1,
+                        (j + 1) * n + i + 1,
+                        (j + 1) * n + i,
+                    );
+                    if hash(u64::from(a) + 7_000) < 0.5 {
+                        tris.extend([[a, b, c], [a, c, d]]);
+                    } else {
+                        tris.extend([[a, b, d], [b, c, d]]);
+                    }
+                }
+            }
+            let params = FlipParams::default();
+            let mut ahead = tris.clone();
+            let flips = flip_bad_edges(&mut ahead, &pos, &params);
+            let mut in_order = tris.clone();
+            assert_eq!(
+                flips,
+                flip_in_order(&mut in_order, &pos, &params),
+                "seed {seed}"
+            );
+            assert_eq!(ahead, in_order, "seed {seed}");
+            assert!(flips > 50, "seed {seed}: only {flips} flips");
+        }
     }
 }
