@@ -297,16 +297,18 @@ fn folds(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
 
 /// Smallest interior angle (radians) of a triangle; 0 for a degenerate one.
 pub fn min_angle(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let angle = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
+    // The smallest angle has the largest cosine, and acos falls
+    // monotonically: one acos of the largest cosine is the smallest of the
+    // three angles (a corner with a zero side counts as cosine 1, angle 0).
+    let cos = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
         let u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
         let w = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
         let nu = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
         let nw = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
         if nu == 0.0 || nw == 0.0 {
-            return 0.0;
+            return 1.0;
         }
-        let cos = (u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / (nu * nw);
-        cos.clamp(-1.0, 1.0).acos()
+        ((u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / (nu * nw)).clamp(-1.0, 1.0)
     };
-    angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b))
+    cos(a, b, c).max(cos(b, c, a)).max(cos(c, a, b)).acos()
 }
