@@ -91,26 +91,47 @@ pub fn collapse_needles(
             around[v as usize].push(t);
         }
     }
+    // The needle of a triangle and its shortest side, when it is one: what
+    // a sweep looks at first, from the triangle's corners alone.
+    let needle = |tri: [u32; 3], positions: &[V]| {
+        let p = tri.map(|v| positions[v as usize]);
+        let angle = smallest_angle(p[0], p[1], p[2]);
+        if angle >= max_angle {
+            return None;
+        }
+        let mut sides: [(f64, usize); 3] =
+            std::array::from_fn(|k| (length(p[k], p[(k + 1) % 3]), k));
+        sides.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (sides[0].0 <= params.max_edge_ratio * sides[1].0).then_some((angle, sides[0].1))
+    };
     let mut collapsed = 0;
+    let mut touched = vec![false; positions.len()];
     for _ in 0..params.max_sweeps {
+        // A collapse moves u and rewrites v to u: a triangle with neither
+        // among its corners is as it was when the sweep began, so which
+        // triangles are needles then is found in parallel, and the sweep
+        // looks again only at triangles some collapse touched.
+        let before: Vec<bool> = {
+            use rayon::prelude::*;
+            let (triangles, positions) = (&*triangles, &*positions);
+            (0..triangles.len())
+                .into_par_iter()
+                .map(|t| alive[t] && needle(triangles[t], positions).is_some())
+                .collect()
+        };
+        touched.fill(false);
         let mut changed = false;
         for t in 0..triangles.len() {
             if !alive[t] {
                 continue;
             }
             let tri = triangles[t];
-            let p = tri.map(|v| positions[v as usize]);
-            let angle = smallest_angle(p[0], p[1], p[2]);
-            if angle >= max_angle {
+            if !before[t] && tri.iter().all(|&v| !touched[v as usize]) {
                 continue;
             }
-            let mut sides: [(f64, usize); 3] =
-                std::array::from_fn(|k| (length(p[k], p[(k + 1) % 3]), k));
-            sides.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if sides[0].0 > params.max_edge_ratio * sides[1].0 {
+            let Some((angle, k)) = needle(tri, positions) else {
                 continue;
-            }
-            let k = sides[0].1;
+            };
             let (u, v) = (tri[k], tri[(k + 1) % 3]);
             if try_collapse(
                 u,
@@ -123,6 +144,8 @@ pub fn collapse_needles(
                 &mut alive,
                 &mut around,
             ) {
+                touched[u as usize] = true;
+                touched[v as usize] = true;
                 collapsed += 1;
                 changed = true;
             }
