@@ -76,9 +76,15 @@ pub fn unfold(
     let defective = |m: &Collapser, t: u32| is_folded(m, t, cos_fold) || across.live(m, t);
     let mut collapsed = 0;
     for _ in 0..MAX_PASSES {
-        let folded: Vec<u32> = (0..m.triangles.len() as u32)
-            .filter(|&t| defective(&m, t))
-            .collect();
+        // Read-only over the mesh, so in parallel; collected in id order.
+        let folded: Vec<u32> = {
+            use rayon::prelude::*;
+            let m = &m;
+            (0..m.triangles.len() as u32)
+                .into_par_iter()
+                .filter(|&t| defective(m, t))
+                .collect()
+        };
         let before = collapsed;
         for t in folded {
             if !defective(&m, t) {
