@@ -645,7 +645,8 @@ pub fn collapse_spurious_vertices(
     // that the exact degree is only computed for those. It reads the mesh
     // as it was: a collapse marks its ring, the only vertices whose
     // triangles it changes, to be checked exactly.
-    let tri_normals: Vec<V> = m.triangles.iter().map(|&t| m.normal(t)).collect();
+    use rayon::prelude::*;
+    let tri_normals: Vec<V> = m.triangles.par_iter().map(|&t| m.normal(t)).collect();
     let maybe_sharp = |m: &Collapser, v: u32| {
         let ids = &m.around[v as usize];
         let far = ids.iter().enumerate().any(|(i, &x)| {
@@ -671,13 +672,26 @@ pub fn collapse_spurious_vertices(
                 .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
         far || !paired
     };
+    // For a vertex whose ring no collapse has marked, the mesh around it is
+    // as it came: its answer is found up front, in parallel.
+    let maybe_sharp_at_start: Vec<bool> = {
+        let m = &m;
+        (0..positions.len() as u32)
+            .into_par_iter()
+            .map(|s| {
+                kinds[s as usize] == FeatureKind::Smooth
+                    && !m.around[s as usize].is_empty()
+                    && maybe_sharp(m, s)
+            })
+            .collect()
+    };
     let mut changed_ring = vec![false; positions.len()];
     let mut collapsed = 0;
     for s in 0..positions.len() as u32 {
         if kinds[s as usize] != FeatureKind::Smooth || m.around[s as usize].is_empty() {
             continue;
         }
-        if !changed_ring[s as usize] && !maybe_sharp(&m, s) {
+        if !changed_ring[s as usize] && !maybe_sharp_at_start[s as usize] {
             continue;
         }
         let (deg_s, _) = m.degree(s, None);
