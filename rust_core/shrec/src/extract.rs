@@ -310,7 +310,10 @@ fn extract_inner(
             method: params.method.name(),
         });
     }
-    check_isovalue(iso, volume.range()?)?;
+    // The scan reads the scalars' range in the same pass; it is checked
+    // before anything else looks at the scan.
+    let (scan, range) = CubeScan::new_with_range(volume, iso);
+    check_isovalue(iso, range?)?;
     let mut stages = Stages {
         progress,
         stats: Stats {
@@ -326,7 +329,6 @@ fn extract_inner(
     // solid lies below the isovalue.
     let face_positive = inside != Inside::Above;
 
-    let scan = CubeScan::new(volume, iso);
     if scan.active.is_empty() {
         return Err(Error::EmptySurface { value: iso });
     }

@@ -4,8 +4,9 @@
 //! configuration byte per cube (bit c set when corner c is positive) and the
 //! sorted list of active cubes; nothing else is kept per voxel.
 
+use crate::error::Result;
 use crate::grid::Grid;
-use crate::volume::Volume;
+use crate::volume::{ScalarRange, Volume};
 use rayon::prelude::*;
 
 /// Configuration bytes of every cube and the sorted ids of the active ones.
@@ -31,6 +32,14 @@ impl CubeScan {
     /// A window of layers ([`Volume::layers`]) scans the cube layers whose
     /// corners it holds; every other cube reads as inactive.
     pub fn new(volume: &Volume, isovalue: f64) -> Self {
+        Self::new_with_range(volume, isovalue).0
+    }
+
+    /// [`Self::new`], and [`Volume::range`] of the held scalars found in the
+    /// same pass (each slab also reads the range of its lower vertex layer,
+    /// the last slab of its upper one too, while the layer is in cache).
+    /// The scan of a volume whose range is an error means nothing.
+    pub fn new_with_range(volume: &Volume, isovalue: f64) -> (Self, Result<(f32, f32)>) {
         let grid = volume.grid();
         let [cx, cy, _] = grid.cube_dims();
         let nx = grid.dims()[0];
@@ -39,11 +48,20 @@ impl CubeScan {
         let first_vertex = volume.first_vertex();
         let layers = volume.cube_layer_range();
         let mut configs = vec![0u8; slab * layers.len()];
-        let active_per_slab: Vec<Vec<usize>> = configs
+        let layer_len = nx * grid.dims()[1];
+        let layer_range = |kk: usize| {
+            let at = grid.vertex_index(0, 0, kk) - first_vertex;
+            ScalarRange::of(&values[at..at + layer_len], at)
+        };
+        let per_slab: Vec<(Vec<usize>, ScalarRange)> = configs
             .par_chunks_mut(slab)
             .enumerate()
             .map(|(local_k, out)| {
                 let k = layers.start + local_k;
+                let mut range = layer_range(k);
+                if k + 1 == layers.end {
+                    range = range.join(layer_range(k + 1));
+                }
                 let signs = |j: usize, kk: usize, row: &mut Vec<u8>| {
                     let start = grid.vertex_index(0, j, kk) - first_vertex;
                     row.clear();
@@ -89,13 +107,22 @@ impl CubeScan {
                     std::mem::swap(&mut lo0, &mut hi0);
                     std::mem::swap(&mut lo1, &mut hi1);
                 }
-                active
+                (active, range)
             })
             .collect();
-        let active = active_per_slab.concat();
+        let range = if layers.is_empty() {
+            // No cube layer: the held vertex layers still have a range.
+            ScalarRange::of(values, 0)
+        } else {
+            per_slab
+                .iter()
+                .map(|(_, r)| *r)
+                .fold(ScalarRange::default(), ScalarRange::join)
+        };
+        let active: Vec<usize> = per_slab.into_iter().flat_map(|(a, _)| a).collect();
         let mut scan = Self::from_parts(grid, configs, active);
         scan.first_cube = layers.start * slab;
-        scan
+        (scan, volume.checked(range))
     }
 
     /// The configuration byte of cube `cube` (0 outside the scanned layers).

@@ -111,54 +111,21 @@ impl Volume {
     pub fn range(&self) -> Result<(f32, f32)> {
         use rayon::prelude::*;
         const CHUNK: usize = 1 << 16;
-        // Per chunk: (lo, hi, first non-finite index); min and max are exact,
-        // so the result does not depend on how the chunks are shared out.
-        let (lo, hi, bad) = self
+        // Min and max are exact, so the result does not depend on how the
+        // chunks are shared out.
+        let r = self
             .values
             .par_chunks(CHUNK)
             .enumerate()
-            .map(|(c, chunk)| {
-                // Eight lanes without a branch, which the compiler turns into
-                // vector instructions.
-                const LANES: usize = 8;
-                let (mut lo, mut hi) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
-                let mut finite = [true; LANES];
-                let mut lanes = chunk.chunks_exact(LANES);
-                for block in &mut lanes {
-                    for t in 0..LANES {
-                        lo[t] = lo[t].min(block[t]);
-                        hi[t] = hi[t].max(block[t]);
-                        finite[t] &= block[t].is_finite();
-                    }
-                }
-                for &s in lanes.remainder() {
-                    lo[0] = lo[0].min(s);
-                    hi[0] = hi[0].max(s);
-                    finite[0] &= s.is_finite();
-                }
-                let bad = if finite.iter().all(|&x| x) {
-                    None
-                } else {
-                    chunk
-                        .iter()
-                        .position(|s| !s.is_finite())
-                        .map(|i| c * CHUNK + i)
-                };
-                let lo = lo.iter().copied().fold(f32::INFINITY, f32::min);
-                let hi = hi.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                (lo, hi, bad)
-            })
-            .reduce(
-                || (f32::INFINITY, f32::NEG_INFINITY, None),
-                |a, b| {
-                    let bad = match (a.2, b.2) {
-                        (Some(x), Some(y)) => Some(x.min(y)),
-                        (x, y) => x.or(y),
-                    };
-                    (a.0.min(b.0), a.1.max(b.1), bad)
-                },
-            );
-        if let Some(v) = bad {
+            .map(|(c, chunk)| ScalarRange::of(chunk, c * CHUNK))
+            .reduce(ScalarRange::default, ScalarRange::join);
+        self.checked(r)
+    }
+
+    /// The range `r` of all the held scalars, or the error naming its first
+    /// non-finite one.
+    pub(crate) fn checked(&self, r: ScalarRange) -> Result<(f32, f32)> {
+        if let Some(v) = r.first_bad {
             let [i, j, k] = self.grid.vertex_coords(v + self.first_vertex());
             return Err(Error::NonFiniteScalar {
                 i,
@@ -167,7 +134,72 @@ impl Volume {
                 value: self.values[v],
             });
         }
-        Ok((lo, hi))
+        Ok((r.lo, r.hi))
+    }
+}
+
+/// Smallest and largest of some scalars, and the position (among all held
+/// scalars) of the first non-finite one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ScalarRange {
+    pub lo: f32,
+    pub hi: f32,
+    pub first_bad: Option<usize>,
+}
+
+impl Default for ScalarRange {
+    fn default() -> Self {
+        Self {
+            lo: f32::INFINITY,
+            hi: f32::NEG_INFINITY,
+            first_bad: None,
+        }
+    }
+}
+
+impl ScalarRange {
+    /// The range of `values`, which start at position `at`.
+    pub fn of(values: &[f32], at: usize) -> Self {
+        // Eight lanes without a branch, which the compiler turns into vector
+        // instructions.
+        const LANES: usize = 8;
+        let (mut lo, mut hi) = ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES]);
+        let mut finite = [true; LANES];
+        let mut lanes = values.chunks_exact(LANES);
+        for block in &mut lanes {
+            for t in 0..LANES {
+                lo[t] = lo[t].min(block[t]);
+                hi[t] = hi[t].max(block[t]);
+                finite[t] &= block[t].is_finite();
+            }
+        }
+        for &s in lanes.remainder() {
+            lo[0] = lo[0].min(s);
+            hi[0] = hi[0].max(s);
+            finite[0] &= s.is_finite();
+        }
+        let first_bad = if finite.iter().all(|&x| x) {
+            None
+        } else {
+            values.iter().position(|s| !s.is_finite()).map(|i| at + i)
+        };
+        Self {
+            lo: lo.iter().copied().fold(f32::INFINITY, f32::min),
+            hi: hi.iter().copied().fold(f32::NEG_INFINITY, f32::max),
+            first_bad,
+        }
+    }
+
+    pub fn join(self, other: Self) -> Self {
+        let first_bad = match (self.first_bad, other.first_bad) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        };
+        Self {
+            lo: self.lo.min(other.lo),
+            hi: self.hi.max(other.hi),
+            first_bad,
+        }
     }
 }
 
@@ -420,6 +452,8 @@ mod tests {
         let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let volume = Volume::new(grid, values.clone()).unwrap();
         assert_eq!(volume.range().unwrap(), (lo, hi));
+        let (_, scanned) = crate::scan::CubeScan::new_with_range(&volume, 0.0);
+        assert_eq!(scanned.unwrap(), (lo, hi));
         // The extremes in the remainder of the last chunk.
         let mut ends = values.clone();
         ends[n - 1] = 1e9;
@@ -435,6 +469,8 @@ mod tests {
             (vec![(n - 3, f32::INFINITY)], n - 3),
             (vec![(100_000, f32::NEG_INFINITY), (9, f32::NAN)], 9),
             (vec![(65_535, f32::NAN), (65_536, f32::NAN)], 65_535),
+            // In the last vertex layer, which only the last slab reads.
+            (vec![(n - 131 * 91 + 5, f32::NAN)], n - 131 * 91 + 5),
         ] {
             let mut v = values.clone();
             for &(at, x) in &bad {
@@ -442,6 +478,9 @@ mod tests {
             }
             let volume = Volume::new(grid, v).unwrap();
             let [i, j, k] = grid.vertex_coords(first);
+            // The scan's range, layer by layer, says the same.
+            let (_, scanned) = crate::scan::CubeScan::new_with_range(&volume, 0.0);
+            assert_eq!(format!("{scanned:?}"), format!("{:?}", volume.range()));
             match volume.range() {
                 Err(Error::NonFiniteScalar {
                     i: a, j: b, k: c, ..
