@@ -167,6 +167,17 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
     if !params.enabled {
         return 0;
     }
+    flip_sweeps(triangles, positions, params, true)
+}
+
+/// The sweeps of [`flip_bad_edges`]; with `judge_ahead`, the first one's
+/// edges judged in parallel up front (the same flips, as a test checks).
+fn flip_sweeps(
+    triangles: &mut [[u32; 3]],
+    positions: &[V],
+    params: &FlipParams,
+    judge_ahead: bool,
+) -> usize {
     let cos_cap = params.cap_angle_deg.to_radians().cos();
     let cos_fold = params.fold_angle_deg.to_radians().cos();
     let mut index = EdgeIndex::new(triangles);
@@ -184,7 +195,9 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
     // parallel, and the sweep judges again only those some flip came near.
     // Per candidate: whether it is due, and the apexes of its triangles
     // (`u32::MAX` when it has no consistently oriented pair).
-    let before: Vec<(bool, [u32; 2])> = {
+    let before: Vec<(bool, [u32; 2])> = if !judge_ahead {
+        Vec::new()
+    } else {
         use rayon::prelude::*;
         let (index, triangles) = (&index, &*triangles);
         candidates
@@ -207,7 +220,10 @@ pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &Flip
     for sweep in 0..params.max_sweeps {
         let mut touched: Vec<(u32, u32)> = Vec::new();
         for (i, &(a, c)) in candidates.iter().enumerate() {
-            if sweep == 0 && !before[i].0 && untouched([a, c], before[i].1, &touched_vertex) {
+            let ahead = before.get(i).filter(|_| sweep == 0);
+            if ahead
+                .is_some_and(|&(due, apexes)| !due && untouched([a, c], apexes, &touched_vertex))
+            {
                 continue;
             }
             let Some((t1, t2, b, d)) =
@@ -378,40 +394,6 @@ mod tests {
         assert_eq!(tris, before);
     }
 
-    /// The sweeps as they were before the first one was judged in parallel:
-    /// every edge judged in order against the current mesh.
-    fn flip_in_order(triangles: &mut [[u32; 3]], positions: &[V], params: &FlipParams) -> usize {
-        let cos_cap = params.cap_angle_deg.to_radians().cos();
-        let cos_fold = params.fold_angle_deg.to_radians().cos();
-        let mut index = EdgeIndex::new(triangles);
-        let mut candidates: Vec<(u32, u32)> = index
-            .count
-            .iter()
-            .filter(|&(_, &n)| n == 2)
-            .map(|(&e, _)| e)
-            .collect();
-        candidates.sort_unstable();
-        let mut flips = 0;
-        for _ in 0..params.max_sweeps {
-            let mut touched = Vec::new();
-            for &edge in &candidates {
-                if let Some((t1, t2, b, d)) =
-                    judge(&index, triangles, positions, edge, cos_cap, cos_fold)
-                {
-                    touched.extend(index.flip(triangles, (t1, t2), [edge.0, b, edge.1, d]));
-                    flips += 1;
-                }
-            }
-            if touched.is_empty() {
-                break;
-            }
-            touched.sort_unstable();
-            touched.dedup();
-            candidates = touched;
-        }
-        flips
-    }
-
     #[test]
     fn judging_ahead_flips_as_judging_in_order() {
         // Height fields of a 24 x 24 grid of squares, each split along a
@@ -466,7 +448,7 @@ mod tests {
             let mut in_order = tris.clone();
             assert_eq!(
                 flips,
-                flip_in_order(&mut in_order, &pos, &params),
+                flip_sweeps(&mut in_order, &pos, &params, false),
                 "seed {seed}"
             );
             assert_eq!(ahead, in_order, "seed {seed}");
