@@ -246,42 +246,33 @@ impl<'a> GradientSelector<'a> {
             }
         }
         let neighbours = &neighbours[..count];
-        if let Some(scan) = self.scan {
-            // Every candidate lies in the 4 x 4 x 4 vertices from c - 1 to
-            // c + 2: one bit each, x fastest like vertex ids, so the set bits
-            // in order are the candidates sorted by id, each once however
-            // many active edges it ends.
-            let lo = c.map(|x| x as i64 - 1);
-            let mut bits = 0u64;
-            for n in neighbours {
-                let mut ends =
-                    ACTIVE_EDGE_ENDS[scan.config(grid.cube_index(n[0], n[1], n[2])) as usize];
-                while ends != 0 {
-                    let corner = ends.trailing_zeros() as usize;
-                    ends &= ends - 1;
-                    let o = corner_offset(corner);
-                    let l: [i64; 3] = std::array::from_fn(|t| (n[t] + o[t]) as i64 - lo[t]);
-                    bits |= 1 << (l[0] + 4 * (l[1] + 4 * l[2]));
-                }
-            }
-            while bits != 0 {
-                let l = bits.trailing_zeros() as i64;
-                bits &= bits - 1;
-                let p = [l % 4, (l / 4) % 4, l / 16].map(|x| x as usize);
-                let p: [usize; 3] = std::array::from_fn(|t| (lo[t] + p[t] as i64) as usize);
-                consider(grid.vertex_index(p[0], p[1], p[2]), p);
-            }
-            return;
-        }
-        self.candidates.clear();
+        // The cube's configuration byte, from the scan when known.
+        let config = |n: [usize; 3]| match self.scan {
+            Some(scan) => scan.config(grid.cube_index(n[0], n[1], n[2])),
+            None => config_from_scalars(self.volume, self.isovalue, n),
+        };
+        // Every candidate lies in the 4 x 4 x 4 vertices from c - 1 to c + 2:
+        // one bit each, x fastest like vertex ids, so the set bits in order
+        // are the candidates sorted by id, each once however many active
+        // edges it ends.
+        let lo = c.map(|x| x as i64 - 1);
+        let mut bits = 0u64;
         for &n in neighbours {
-            push_active_edge_endpoints(self.volume, self.isovalue, n, &mut self.candidates);
+            let mut ends = ACTIVE_EDGE_ENDS[config(n) as usize];
+            while ends != 0 {
+                let corner = ends.trailing_zeros() as usize;
+                ends &= ends - 1;
+                let o = corner_offset(corner);
+                let l: [i64; 3] = std::array::from_fn(|t| (n[t] + o[t]) as i64 - lo[t]);
+                bits |= 1 << (l[0] + 4 * (l[1] + 4 * l[2]));
+            }
         }
-        // A vertex shared by several active edges gives one plane, not several.
-        self.candidates.sort_unstable();
-        self.candidates.dedup();
-        for &v in &self.candidates {
-            consider(v, grid.vertex_coords(v));
+        while bits != 0 {
+            let l = bits.trailing_zeros() as i64;
+            bits &= bits - 1;
+            let p = [l % 4, (l / 4) % 4, l / 16].map(|x| x as usize);
+            let p: [usize; 3] = std::array::from_fn(|t| (lo[t] + p[t] as i64) as usize);
+            consider(grid.vertex_index(p[0], p[1], p[2]), p);
         }
     }
 
@@ -513,43 +504,19 @@ const ACTIVE_EDGE_ENDS: [u8; 256] = {
     table
 };
 
-/// The endpoints of the active edges of cube `c` from its configuration
-/// byte (bit k set when corner k is at or above the isovalue), in edge
-/// order.
-fn push_active_edge_endpoints_of(grid: &Grid, config: u8, c: [usize; 3], out: &mut Vec<usize>) {
-    if config == 0 || config == 255 {
-        return;
-    }
-    let base = grid.vertex_index(c[0], c[1], c[2]);
-    let s = grid.vertex_strides();
-    let corner_vertex = |corner: usize| {
-        let o = corner_offset(corner);
-        base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2]
-    };
-    for e in 0..12 {
-        let (lo, hi) = edge_corners(e);
-        if (config >> lo) & 1 != (config >> hi) & 1 {
-            out.push(corner_vertex(lo));
-            out.push(corner_vertex(hi));
-        }
-    }
-}
-
-/// Append the endpoints of the active edges of cube `c` (grid coordinates of
-/// its lowest corner). An edge is active when one endpoint is below the
-/// isovalue and the other at or above it (section 9's first test).
-fn push_active_edge_endpoints(volume: &Volume, isovalue: f64, c: [usize; 3], out: &mut Vec<usize>) {
-    let grid = volume.grid();
+/// The configuration byte of cube `c` (grid coordinates of its lowest
+/// corner) as the active-cube scan makes it: bit k set when corner k is at
+/// or above the isovalue; 0 (inactive) for a cube outside the held layers.
+fn config_from_scalars(volume: &Volume, isovalue: f64, c: [usize; 3]) -> u8 {
     if !volume.cube_layer_range().contains(&c[2]) {
-        return;
+        return 0;
     }
+    let grid = volume.grid();
     let base = grid.vertex_index(c[0], c[1], c[2]);
     let s = grid.vertex_strides();
-    // The cube's configuration byte, as the active-cube scan makes it.
-    let config = (0..8).fold(0u8, |config, corner| {
+    (0..8).fold(0u8, |config, corner| {
         let o = corner_offset(corner);
         let v = base + o[0] * s[0] + o[1] * s[1] + o[2] * s[2];
         config | (u8::from(f64::from(volume.at(v)) >= isovalue) << corner)
-    });
-    push_active_edge_endpoints_of(grid, config, c, out);
+    })
 }
