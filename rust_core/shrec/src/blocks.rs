@@ -317,9 +317,9 @@ fn survey(
         };
         last_layer = values[values.len() - layer..].to_vec();
         let window = Volume::layers(*grid, z0, values)?;
-        let (lo, hi) = window.range()?;
+        let (scan, window_range) = CubeScan::new_with_range(&window, iso);
+        let (lo, hi) = window_range?;
         range = (range.0.min(lo), range.1.max(hi));
-        let scan = CubeScan::new(&window, iso);
         let slab = (nx - 1) * (ny - 1);
         for &c in &scan.active {
             active_per_layer[c / slab] += 1;

@@ -32,7 +32,7 @@ impl CubeScan {
     /// A window of layers ([`Volume::layers`]) scans the cube layers whose
     /// corners it holds; every other cube reads as inactive.
     pub fn new(volume: &Volume, isovalue: f64) -> Self {
-        Self::new_with_range(volume, isovalue).0
+        Self::scan(volume, isovalue, false).0
     }
 
     /// [`Self::new`], and [`Volume::range`] of the held scalars found in the
@@ -40,6 +40,13 @@ impl CubeScan {
     /// the last slab of its upper one too, while the layer is in cache).
     /// The scan of a volume whose range is an error means nothing.
     pub fn new_with_range(volume: &Volume, isovalue: f64) -> (Self, Result<(f32, f32)>) {
+        let (scan, range) = Self::scan(volume, isovalue, true);
+        (scan, volume.checked(range))
+    }
+
+    /// The scan, and with `with_range` the range of the held scalars (the
+    /// empty range without).
+    fn scan(volume: &Volume, isovalue: f64, with_range: bool) -> (Self, ScalarRange) {
         let grid = volume.grid();
         let [cx, cy, _] = grid.cube_dims();
         let nx = grid.dims()[0];
@@ -58,9 +65,12 @@ impl CubeScan {
             .enumerate()
             .map(|(local_k, out)| {
                 let k = layers.start + local_k;
-                let mut range = layer_range(k);
-                if k + 1 == layers.end {
-                    range = range.join(layer_range(k + 1));
+                let mut range = ScalarRange::default();
+                if with_range {
+                    range = layer_range(k);
+                    if k + 1 == layers.end {
+                        range = range.join(layer_range(k + 1));
+                    }
                 }
                 let signs = |j: usize, kk: usize, row: &mut Vec<u8>| {
                     let start = grid.vertex_index(0, j, kk) - first_vertex;
@@ -110,7 +120,9 @@ impl CubeScan {
                 (active, range)
             })
             .collect();
-        let range = if layers.is_empty() {
+        let range = if !with_range {
+            ScalarRange::default()
+        } else if layers.is_empty() {
             // No cube layer: the held vertex layers still have a range.
             ScalarRange::of(values, 0)
         } else {
@@ -122,7 +134,7 @@ impl CubeScan {
         let active: Vec<usize> = per_slab.into_iter().flat_map(|(a, _)| a).collect();
         let mut scan = Self::from_parts(grid, configs, active);
         scan.first_cube = layers.start * slab;
-        (scan, volume.checked(range))
+        (scan, range)
     }
 
     /// The configuration byte of cube `cube` (0 outside the scanned layers).
