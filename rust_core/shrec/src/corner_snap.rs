@@ -19,7 +19,8 @@
 //! from the corner on one of them, moves onto their meeting point.
 
 use crate::crease_repair::{is_sharp, sharp_graph, CreaseRepairParams};
-use crate::flip::{spoils_triangle, EdgeIndex};
+use crate::edges::EdgeIndex;
+use crate::flip::spoils_triangle;
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal as normal, V3 as V};
 use nalgebra::{Matrix3, Vector3};

@@ -54,7 +54,8 @@
 //! went from 17 to 86 degrees; with a 30 degree guard three anisotropic
 //! Flange volumes kept 2 to 3 degree errors the repair removes at 60.
 
-use crate::flip::{apex, cos_between, min_angle_cos, spoils_triangle, EdgeIndex};
+use crate::edges::EdgeIndex;
+use crate::flip::{apex, cos_between, min_angle_cos, spoils_triangle};
 use crate::mesh::FeatureKind;
 use crate::vec3::{add, triangle_normal as normal, V3 as V};
 use serde::{Deserialize, Serialize};
@@ -141,19 +142,19 @@ pub(crate) fn sharp_graph(
         let t = triangles[t as usize];
         normal(p(t[0]), p(t[1]), p(t[2]))
     };
-    // The sharp edges, each with whether it has one triangle each way; in
-    // the map's order, which the counts and the sorted list do not see.
+    // The sharp edges, each with whether it has one triangle each way, in
+    // key order.
     use rayon::prelude::*;
     let sharp: Vec<((u32, u32), bool)> = index
-        .count
-        .par_iter()
-        .filter_map(|(&(x, y), &count)| {
-            let pair = match (index.half.get(&(x, y)), index.half.get(&(y, x))) {
-                (Some(&t), Some(&u)) if count == 2 => Some((t, u)),
+        .initial_edges_par()
+        .expect("a fresh index")
+        .filter_map(|(e, sides)| {
+            let pair = match sides {
+                [s, u] if s.forward != u.forward => Some((s.triangle, u.triangle)),
                 _ => None,
             };
             pair.is_none_or(|(t, u)| is_sharp(tri_normal(t), tri_normal(u), cos_sharp))
-                .then_some(((x, y), pair.is_some()))
+                .then_some((e, pair.is_some()))
         })
         .collect();
     let mut degree = vec![0u32; positions.len()];
@@ -165,7 +166,6 @@ pub(crate) fn sharp_graph(
             edges.push((x, y));
         }
     }
-    edges.sort_unstable();
     (degree, edges)
 }
 
@@ -265,11 +265,10 @@ fn flip_spurious(
         for _ in 0..params.max_sweeps {
             let mut touched: Vec<(u32, u32)> = Vec::new();
             for &(a, c) in &candidates {
-                let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a)))
-                else {
+                let (Some(t1), Some(t2)) = (index.half(a, c), index.half(c, a)) else {
                     continue;
                 };
-                if index.count.get(&(a, c)) != Some(&2) {
+                if index.count(a, c) != 2 {
                     continue;
                 }
                 let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
@@ -279,7 +278,7 @@ fn flip_spurious(
                 }
                 let b = apex(tri1, a, c);
                 let d = apex(tri2, a, c);
-                if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
+                if b == d || index.count(b, d) > 0 {
                     continue;
                 }
                 // Old pair (a, c, b), (c, a, d); new pair (b, a, d), (d, c, b).
@@ -332,7 +331,7 @@ fn flip_spurious(
                 }
                 let mut blocked = false;
                 for ((x, y), old, new) in outer {
-                    let Some(&across) = index.half.get(&(y, x)) else {
+                    let Some(across) = index.half(y, x) else {
                         blocked = true;
                         break;
                     };
@@ -403,7 +402,8 @@ pub(crate) fn repair_sharp_graph_keeping(
     params: &CreaseRepairParams,
 ) -> (usize, usize, Option<SharpGraph>) {
     let (mut flips, graph) = flip_spurious(triangles, positions, kinds, planes, params);
-    let collapses = collapse_spurious_vertices(triangles, positions, kinds, planes, params);
+    let degree = graph.as_ref().map(|(degree, _)| &degree[..]);
+    let collapses = collapse_spurious_from(triangles, positions, kinds, planes, params, degree);
     if collapses > 0 {
         flips += flip_spurious_sharp_edges(triangles, positions, kinds, planes, params);
     }
@@ -628,6 +628,19 @@ pub fn collapse_spurious_vertices(
     planes: TangentPlanes,
     params: &CreaseRepairParams,
 ) -> usize {
+    collapse_spurious_from(triangles, positions, kinds, planes, params, None)
+}
+
+/// [`collapse_spurious_vertices`], given the sharp degree of every vertex
+/// of the mesh as it is when it is known ([`sharp_graph`]).
+fn collapse_spurious_from(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &[V],
+    kinds: &[FeatureKind],
+    planes: TangentPlanes,
+    params: &CreaseRepairParams,
+    degree_at_start: Option<&[u32]>,
+) -> usize {
     if !params.enabled {
         return 0;
     }
@@ -640,50 +653,13 @@ pub fn collapse_spurious_vertices(
         params.cos_sharp(),
     );
     let p = |v: u32| positions[v as usize];
-    // A quick superset of the vertices with a sharp edge (two triangles
-    // around it far apart, or an edge without one triangle each way), so
-    // that the exact degree is only computed for those. It reads the mesh
-    // as it was: a collapse marks its ring, the only vertices whose
-    // triangles it changes, to be checked exactly.
-    use rayon::prelude::*;
-    let tri_normals: Vec<V> = m.triangles.par_iter().map(|&t| m.normal(t)).collect();
-    let maybe_sharp = |m: &Collapser, v: u32| {
-        let ids = &m.around[v as usize];
-        let far = ids.iter().enumerate().any(|(i, &x)| {
-            ids[i + 1..].iter().any(|&y| {
-                is_sharp(
-                    tri_normals[x as usize],
-                    tri_normals[y as usize],
-                    m.cos_sharp,
-                )
-            })
-        });
-        let mut ends: Vec<(u32, i32)> = Vec::with_capacity(2 * ids.len());
-        for &id in ids {
-            let t = m.triangles[id as usize];
-            let k = t.iter().position(|&x| x == v).expect("in its star");
-            ends.push((t[(k + 1) % 3], 1));
-            ends.push((t[(k + 2) % 3], -1));
-        }
-        ends.sort_unstable();
-        let paired = ends.len() % 2 == 0
-            && ends
-                .chunks(2)
-                .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
-        far || !paired
-    };
-    // For a vertex whose ring no collapse has marked, the mesh around it is
-    // as it came: its answer is found up front, in parallel.
-    let maybe_sharp_at_start: Vec<bool> = {
-        let m = &m;
-        (0..positions.len() as u32)
-            .into_par_iter()
-            .map(|s| {
-                kinds[s as usize] == FeatureKind::Smooth
-                    && !m.around[s as usize].is_empty()
-                    && maybe_sharp(m, s)
-            })
-            .collect()
+    // The vertices with a sharp edge in the mesh as it came, so that the
+    // exact degree is only computed for those: a collapse marks its ring,
+    // the only vertices whose triangles it changes, to be checked exactly.
+    let sharp_at_start: Vec<bool> = match degree_at_start {
+        // The degree test's count is the one `Collapser::degree` makes.
+        Some(degree) => degree.iter().map(|&d| d > 0).collect(),
+        None => maybe_sharp_vertices(&m, kinds),
     };
     let mut changed_ring = vec![false; positions.len()];
     let mut collapsed = 0;
@@ -691,7 +667,7 @@ pub fn collapse_spurious_vertices(
         if kinds[s as usize] != FeatureKind::Smooth || m.around[s as usize].is_empty() {
             continue;
         }
-        if !changed_ring[s as usize] && !maybe_sharp_at_start[s as usize] {
+        if !changed_ring[s as usize] && !sharp_at_start[s as usize] {
             continue;
         }
         let (deg_s, _) = m.degree(s, None);
@@ -767,6 +743,47 @@ pub fn collapse_spurious_vertices(
     }
     *triangles = m.into_triangles();
     collapsed
+}
+
+/// A quick superset of the smooth vertices with a sharp edge (two triangles
+/// around it far apart, or an edge without one triangle each way), in
+/// parallel.
+fn maybe_sharp_vertices(m: &Collapser, kinds: &[FeatureKind]) -> Vec<bool> {
+    use rayon::prelude::*;
+    let tri_normals: Vec<V> = m.triangles.par_iter().map(|&t| m.normal(t)).collect();
+    let maybe_sharp = |v: u32| {
+        let ids = &m.around[v as usize];
+        let far = ids.iter().enumerate().any(|(i, &x)| {
+            ids[i + 1..].iter().any(|&y| {
+                is_sharp(
+                    tri_normals[x as usize],
+                    tri_normals[y as usize],
+                    m.cos_sharp,
+                )
+            })
+        });
+        let mut ends: Vec<(u32, i32)> = Vec::with_capacity(2 * ids.len());
+        for &id in ids {
+            let t = m.triangles[id as usize];
+            let k = t.iter().position(|&x| x == v).expect("in its star");
+            ends.push((t[(k + 1) % 3], 1));
+            ends.push((t[(k + 2) % 3], -1));
+        }
+        ends.sort_unstable();
+        let paired = ends.len() % 2 == 0
+            && ends
+                .chunks(2)
+                .all(|c| c[0].0 == c[1].0 && c[0].1 + c[1].1 == 0);
+        far || !paired
+    };
+    (0..m.around.len() as u32)
+        .into_par_iter()
+        .map(|s| {
+            kinds[s as usize] == FeatureKind::Smooth
+                && !m.around[s as usize].is_empty()
+                && maybe_sharp(s)
+        })
+        .collect()
 }
 
 #[cfg(test)]

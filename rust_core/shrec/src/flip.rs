@@ -20,8 +20,9 @@
 //! limit) are never touched. Edges are visited in a fixed order, so the
 //! result does not depend on the number of threads.
 
+use crate::edges::EdgeIndex;
 use crate::vec3::{add, dot, sub, triangle_normal as normal, V3 as V};
-use rustc_hash::FxHashMap as HashMap;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// When to flip an edge.
@@ -98,69 +99,6 @@ pub(crate) fn apex(tri: [u32; 3], a: u32, b: u32) -> u32 {
         .expect("a triangle has three distinct vertices")
 }
 
-/// The triangle holding each directed edge, and how many triangles hold
-/// each undirected edge (keyed by (smaller, larger) vertex id).
-pub(crate) struct EdgeIndex {
-    pub half: HashMap<(u32, u32), u32>,
-    pub count: HashMap<(u32, u32), u32>,
-}
-
-impl EdgeIndex {
-    pub fn new(triangles: &[[u32; 3]]) -> Self {
-        // The two maps are independent: one thread each.
-        let (half, count) = rayon::join(
-            || {
-                let mut half =
-                    HashMap::with_capacity_and_hasher(triangles.len() * 3, Default::default());
-                for (t, tri) in triangles.iter().enumerate() {
-                    for k in 0..3 {
-                        half.insert((tri[k], tri[(k + 1) % 3]), t as u32);
-                    }
-                }
-                half
-            },
-            || {
-                let mut count: HashMap<(u32, u32), u32> = HashMap::with_capacity_and_hasher(
-                    triangles.len() * 3 / 2 + 1,
-                    Default::default(),
-                );
-                for tri in triangles {
-                    for k in 0..3 {
-                        let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                        *count.entry((a.min(b), a.max(b))).or_default() += 1;
-                    }
-                }
-                count
-            },
-        );
-        Self { half, count }
-    }
-
-    /// Replace triangles `t1` = (a, c, b) and `t2` = (c, a, d) by (b, a, d)
-    /// and (d, c, b); returns the four outer edges, undirected.
-    pub fn flip(
-        &mut self,
-        triangles: &mut [[u32; 3]],
-        (t1, t2): (u32, u32),
-        [a, b, c, d]: [u32; 4],
-    ) -> [(u32, u32); 4] {
-        let new1 = [b, a, d];
-        let new2 = [d, c, b];
-        triangles[t1 as usize] = new1;
-        triangles[t2 as usize] = new2;
-        self.half.remove(&(a, c));
-        self.half.remove(&(c, a));
-        for (t, tri) in [(t1, new1), (t2, new2)] {
-            for k in 0..3 {
-                self.half.insert((tri[k], tri[(k + 1) % 3]), t);
-            }
-        }
-        self.count.remove(&(a.min(c), a.max(c)));
-        self.count.insert((b.min(d), b.max(d)), 2);
-        [(a, b), (b, c), (c, d), (d, a)].map(|(x, y)| (x.min(y), x.max(y)))
-    }
-}
-
 /// Flip bad edges of the oriented triangle mesh in place; returns how many
 /// edges were flipped. `positions` are indexed by the triangles' vertex ids.
 pub fn flip_bad_edges(triangles: &mut [[u32; 3]], positions: &[V], params: &FlipParams) -> usize {
@@ -181,48 +119,46 @@ fn flip_sweeps(
     let cos_cap = params.cap_angle_deg.to_radians().cos();
     let cos_fold = params.fold_angle_deg.to_radians().cos();
     let mut index = EdgeIndex::new(triangles);
-    let mut candidates: Vec<(u32, u32)> = index
-        .count
-        .iter()
-        .filter(|&(_, &n)| n == 2)
-        .map(|(&e, _)| e)
-        .collect();
-    candidates.sort_unstable();
     // What the first sweep decides for an edge depends only on its two
     // triangles, their apexes and whether the apexes are joined. Until a
     // flip touches one of those four vertices that is as it was before the
-    // sweep, so the edges are judged against the mesh as it came, in
-    // parallel, and the sweep judges again only those some flip came near.
-    // Per candidate: whether it is due, and the apexes of its triangles
-    // (`u32::MAX` when it has no consistently oriented pair).
-    let before: Vec<(bool, [u32; 2])> = if !judge_ahead {
-        Vec::new()
-    } else {
-        use rayon::prelude::*;
-        let (index, triangles) = (&index, &*triangles);
-        candidates
-            .par_iter()
-            .map(|&(a, c)| {
-                let due = judge(index, triangles, positions, (a, c), cos_cap, cos_fold).is_some();
-                let apexes = match (index.half.get(&(a, c)), index.half.get(&(c, a))) {
-                    (Some(&t1), Some(&t2)) => [
-                        apex(triangles[t1 as usize], a, c),
-                        apex(triangles[t2 as usize], a, c),
-                    ],
-                    _ => [u32::MAX; 2],
-                };
-                (due, apexes)
-            })
-            .collect()
-    };
+    // sweep, so the edges are looked at against the mesh as it came, in
+    // parallel, and the sweep judges only those that may be due and those
+    // some flip came near. "May be due" is the first test of [`judge`]
+    // (a sliver or a fold) without the rest, which needs the index.
+    // Per candidate (an edge of two triangles, in key order): whether it
+    // may be due, and the apexes of its triangles (`u32::MAX` when they are
+    // not a consistently oriented pair).
+    let ahead: Vec<((u32, u32), bool, [u32; 2])> = index
+        .initial_edges_par()
+        .expect("a fresh index")
+        .filter(|(_, sides)| sides.len() == 2)
+        .map(|((a, c), sides)| {
+            let (s, u) = (sides[0], sides[1]);
+            if s.forward == u.forward {
+                return ((a, c), !judge_ahead, [u32::MAX; 2]);
+            }
+            // t1 holds a -> c (a < c: the forward side).
+            let (t1, t2) = if s.forward {
+                (s.triangle, u.triangle)
+            } else {
+                (u.triangle, s.triangle)
+            };
+            let b = apex(triangles[t1 as usize], a, c);
+            let d = apex(triangles[t2 as usize], a, c);
+            let may = !judge_ahead || bad_pair(positions, [a, b, c, d], cos_cap, cos_fold);
+            ((a, c), may, [b, d])
+        })
+        .collect();
+    let mut candidates: Vec<(u32, u32)> = ahead.iter().map(|&(e, _, _)| e).collect();
     let mut touched_vertex = vec![false; positions.len()];
     let mut flips = 0;
     for sweep in 0..params.max_sweeps {
         let mut touched: Vec<(u32, u32)> = Vec::new();
         for (i, &(a, c)) in candidates.iter().enumerate() {
-            let ahead = before.get(i).filter(|_| sweep == 0);
-            if ahead
-                .is_some_and(|&(due, apexes)| !due && untouched([a, c], apexes, &touched_vertex))
+            let first = ahead.get(i).filter(|_| sweep == 0);
+            if first
+                .is_some_and(|&(_, may, apexes)| !may && untouched([a, c], apexes, &touched_vertex))
             {
                 continue;
             }
@@ -258,6 +194,16 @@ fn untouched(ends: [u32; 2], apexes: [u32; 2], touched: &[bool]) -> bool {
         .all(|&v| !touched[v as usize])
 }
 
+/// True when triangles (a, c, b) and (c, a, d) are bad: a sliver across
+/// a-c (an angle opposite it of at least the cap angle) or a fold over it.
+fn bad_pair(positions: &[V], [a, b, c, d]: [u32; 4], cos_cap: f64, cos_fold: f64) -> bool {
+    let p = |v: u32| positions[v as usize];
+    let (pa, pb, pc, pd) = (p(a), p(b), p(c), p(d));
+    let cap = cos_at(pb, pa, pc).is_some_and(|x| x <= cos_cap)
+        || cos_at(pd, pa, pc).is_some_and(|x| x <= cos_cap);
+    cap || cos_between(normal(pa, pc, pb), normal(pc, pa, pd)).is_some_and(|x| x < cos_fold)
+}
+
 /// The flip of edge `(a, c)` when it is due: its triangles `t1` (holding
 /// a -> c) and `t2` and their apexes `b` and `d`, when the edge is a
 /// consistently oriented manifold edge whose triangles are bad and whose
@@ -273,27 +219,25 @@ fn judge(
     let p = |v: u32| positions[v as usize];
     // t1 holds a -> c, t2 holds c -> a: a consistently oriented manifold
     // edge. Anything else is left alone.
-    let (Some(&t1), Some(&t2)) = (index.half.get(&(a, c)), index.half.get(&(c, a))) else {
+    let (Some(t1), Some(t2)) = (index.half(a, c), index.half(c, a)) else {
         return None;
     };
-    if index.count.get(&(a, c)) != Some(&2) {
+    if index.count(a, c) != 2 {
         return None;
     }
     let (tri1, tri2) = (triangles[t1 as usize], triangles[t2 as usize]);
     let b = apex(tri1, a, c);
     let d = apex(tri2, a, c);
-    if b == d || index.count.contains_key(&(b.min(d), b.max(d))) {
+    if b == d || index.count(b, d) > 0 {
+        return None;
+    }
+    if !bad_pair(positions, [a, b, c, d], cos_cap, cos_fold) {
         return None;
     }
     let (pa, pb, pc, pd) = (p(a), p(b), p(c), p(d));
     let n1 = normal(pa, pc, pb);
     let n2 = normal(pc, pa, pd);
-    let cap = cos_at(pb, pa, pc).is_some_and(|x| x <= cos_cap)
-        || cos_at(pd, pa, pc).is_some_and(|x| x <= cos_cap);
     let fold = cos_between(n1, n2).is_some_and(|x| x < cos_fold);
-    if !(cap || fold) {
-        return None;
-    }
     // New pair: (b, a, d) and (d, c, b).
     let m1 = normal(pb, pa, pd);
     let m2 = normal(pd, pc, pb);

@@ -11,6 +11,7 @@ pub mod corner_snap;
 pub mod crease_repair;
 pub mod cube;
 pub mod dual;
+mod edges;
 pub mod error;
 pub mod extract;
 pub mod features;

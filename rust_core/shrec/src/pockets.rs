@@ -18,6 +18,8 @@
 //! and takes no area from it: the pocket's triangles lie on top of each
 //! other.
 
+pub(crate) use crate::edges::packed_edge_key;
+use crate::edges::{by_vertex, edge_triangles};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap as HashMap;
 
@@ -32,64 +34,6 @@ pub const MAX_POCKET_FLATNESS: f64 = 0.01;
 
 fn edge_key(a: u32, b: u32) -> (u32, u32) {
     (a.min(b), a.max(b))
-}
-
-pub(crate) fn packed_edge_key(a: u32, b: u32) -> u64 {
-    (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
-}
-
-/// (undirected edge, triangle) for every edge of every triangle, sorted, so
-/// that the triangles of one edge are one run. A sort of a flat array
-/// instead of a map of lists: one allocation, and parallel.
-fn edge_triangles(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
-    // Bucketed by the edge's smaller vertex (a counting sort), then each
-    // bucket's few entries sorted: the order of a full sort, in linear time.
-    let (start, mut e) = by_vertex(triangles, |t, tri, emit| {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            emit(a.min(b), (packed_edge_key(a, b), t));
-        }
-    });
-    let mut rest: &mut [(u64, u32)] = &mut e;
-    let mut buckets = Vec::with_capacity(start.len());
-    for w in start.windows(2) {
-        let (bucket, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
-        buckets.push(bucket);
-        rest = tail;
-    }
-    buckets.par_iter_mut().for_each(|b| b.sort_unstable());
-    e
-}
-
-/// Items grouped by a vertex id: `emit(v, item)` for each triangle's items
-/// (`f(index, triangle, emit)`); returns the start of each vertex's items
-/// (one entry per vertex and one past the end) and the items, those of one
-/// vertex in triangle order.
-fn by_vertex<T: Copy + Default>(
-    triangles: &[[u32; 3]],
-    f: impl Fn(u32, [u32; 3], &mut dyn FnMut(u32, T)),
-) -> (Vec<u32>, Vec<T>) {
-    let n = triangles
-        .iter()
-        .flatten()
-        .max()
-        .map_or(0, |&m| m as usize + 1);
-    let mut start = vec![0u32; n + 1];
-    for (t, &tri) in triangles.iter().enumerate() {
-        f(t as u32, tri, &mut |v, _| start[v as usize + 1] += 1);
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let mut next = start.clone();
-    let mut items = vec![T::default(); start[n] as usize];
-    for (t, &tri) in triangles.iter().enumerate() {
-        f(t as u32, tri, &mut |v, item| {
-            items[next[v as usize] as usize] = item;
-            next[v as usize] += 1;
-        });
-    }
-    (start, items)
 }
 
 /// The triangles around each vertex, in triangle order (a triangle with a
