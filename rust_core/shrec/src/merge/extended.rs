@@ -100,20 +100,17 @@ impl Merger<'_> {
     /// 1-dimensional feature through c" of 8.5), merged with `c` when they
     /// pass every test.
     pub fn near_line_pass(&mut self, reach: f64) -> bool {
-        let offsets = r5_offsets();
+        let near = self.near_line_cubes(reach);
         let mut changed = false;
-        for c in self.selected_in_order() {
+        for (c, cubes) in self.selected_in_order().into_iter().zip(near.iter()) {
+            if cubes.is_empty() || !self.should_run(c, Step::NearLine) {
+                continue;
+            }
             let iv = self.input.isov[c as usize];
             let Some(line) = iv.sharp_line else {
                 continue;
             };
-            if self.is_zero_d(c) || !self.should_run(c, Step::NearLine) {
-                continue;
-            }
-            for d in offsets.iter().filter(|d| d.iter().any(|x| x.abs() == 2)) {
-                let Some(a) = self.neighbour(c, *d) else {
-                    continue;
-                };
+            for &a in cubes {
                 let several = self.num_vertices(a) > 1;
                 for unit in self.units(a).iter() {
                     // Single vertices of a cube with several sit at the
@@ -130,7 +127,45 @@ impl Merger<'_> {
                 }
             }
         }
+        self.near_line = Some((reach, near));
         changed
+    }
+
+    /// Per selected cube (in visiting order), the active cubes the
+    /// near-line step tries, in the order it tries them: those of the outer
+    /// shell of its 5x5x5 region, for a 1D cube only, leaving out the cubes
+    /// of one vertex whose centroid lies beyond `reach` of the line (which
+    /// no unit of theirs can then come within). Depends only on the
+    /// selection, so it is computed once and kept.
+    fn near_line_cubes(&mut self, reach: f64) -> Vec<Vec<u32>> {
+        if let Some((r, cubes)) = self.near_line.take() {
+            if r.to_bits() == reach.to_bits() {
+                return cubes;
+            }
+        }
+        let offsets = r5_offsets();
+        self.selected_in_order()
+            .into_iter()
+            .map(|c| {
+                let iv = self.input.isov[c as usize];
+                let Some(line) = iv.sharp_line.filter(|_| !self.is_zero_d(c)) else {
+                    return Vec::new();
+                };
+                offsets
+                    .iter()
+                    .filter(|d| d.iter().any(|x| x.abs() == 2))
+                    .filter_map(|d| self.neighbour(c, *d))
+                    .filter(|&a| {
+                        self.num_vertices(a) > 1
+                            || distance_to_line(
+                                self.input.isov[a as usize].centroid,
+                                iv.location,
+                                line.dir,
+                            ) <= reach
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// Per selected cube (in visiting order), the active cubes of its 5x5x5

@@ -301,6 +301,9 @@ pub(super) struct Merger<'a> {
     pub skip_unchanged: bool,
     /// Boundary cells of extended merging, once computed.
     pub boundary: Option<Vec<Vec<super::extended::BoundaryCell>>>,
+    /// Cubes the near-line step may try, per selected cube, once computed
+    /// (for the reach they were computed with).
+    pub near_line: Option<(f64, Vec<Vec<u32>>)>,
     /// Per active cube: its row in `nbhd`, or [`NONE`].
     nbhd_row: Vec<u32>,
     /// Active indices (or [`NONE`]) of the 27 cubes around each cached cube.
@@ -378,6 +381,7 @@ impl<'a> Merger<'a> {
             turn: FxMap::default(),
             skip_unchanged: true,
             boundary: None,
+            near_line: None,
             nbhd_row: vec![NONE; n],
             nbhd: Vec::new(),
             layers,
@@ -684,8 +688,16 @@ impl<'a> Merger<'a> {
         self.input.scan.active_index(cube).map(|x| x as u32)
     }
 
+    /// The active cube at offset `d` from active cube `a`: from the
+    /// neighbourhood table when `a` has a row there and `d` is one of its 27
+    /// offsets, which most lookups of the passes are.
     #[inline]
     pub fn neighbour(&self, a: u32, d: Coords) -> Option<u32> {
+        let row = self.nbhd_row[a as usize];
+        if row != NONE && d.iter().all(|x| (-1..=1).contains(x)) {
+            let x = self.nbhd[row as usize][nbhd_index(d)];
+            return (x != NONE).then_some(x);
+        }
         let p = self.coords(a);
         self.cube_at([p[0] + d[0], p[1] + d[1], p[2] + d[2]])
     }
