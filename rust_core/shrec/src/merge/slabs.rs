@@ -21,7 +21,7 @@
 //! the grid and the selection, never on the number of threads, so the map
 //! is the same however many threads run.
 
-use super::state::{Layers, Merger};
+use super::state::{Layers, Merger, Neighbourhoods};
 use super::{MergeInput, MergeParams};
 use crate::features::CubeState;
 use rayon::prelude::*;
@@ -184,6 +184,13 @@ pub(super) fn merge_in_slabs(
         first: i64,
         targets: Vec<Option<u32>>,
     }
+    // One table of neighbourhoods around every selected cube of the grid,
+    // shared by the slabs, whose own selected cubes lie among them.
+    let hood = Neighbourhoods::around(
+        input,
+        (0..input.scan.active.len() as u32)
+            .filter(|&a| input.selection.state[a as usize] == CubeState::Selected),
+    );
     let run = |k: usize, halo: i64| {
         let layers = Layers {
             axis,
@@ -191,7 +198,7 @@ pub(super) fn merge_in_slabs(
             end: bounds[k + 1] + halo,
         };
         let _t = std::time::Instant::now();
-        let mut m = Merger::new_in_layers(*input, params, Some(layers));
+        let mut m = Merger::new_in_layers(*input, params, Some(layers), Some(&hood));
         let _t1 = _t.elapsed().as_secs_f64();
         m.run(params);
         if std::env::var_os("SHREC_T").is_some() {

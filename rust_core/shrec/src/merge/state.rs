@@ -229,6 +229,70 @@ fn nbhd_index(d: Coords) -> usize {
 /// Marker for "no cube" in the neighbourhood tables.
 const NONE: u32 = u32::MAX;
 
+/// The active cubes of the 3x3x3 block around each active cube near some
+/// selected cubes: the lookups of the merging passes' rings and
+/// neighbours, without a search of the active list each time.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Neighbourhoods {
+    /// Per active cube: its row in `cubes`, or [`NONE`] (empty until built).
+    row: Vec<u32>,
+    /// Active indices (or [`NONE`]) of the 27 cubes around each cached cube.
+    cubes: Vec<[u32; 27]>,
+}
+
+impl Neighbourhoods {
+    /// For every active cube within [`CACHED_RADIUS`] of one of `centres`
+    /// (active indices).
+    pub fn around(input: &MergeInput, centres: impl Iterator<Item = u32>) -> Self {
+        let (grid, scan) = (input.grid, input.scan);
+        let d = grid.cube_dims().map(|x| x as i64);
+        let coords = |a: usize| grid.cube_coords(scan.active[a]).map(|x| x as i64);
+        // The active cubes with x in `x - r ..= x + r` of the row (y, z).
+        let in_row = |x: i64, y: i64, z: i64, r: i64| {
+            let (x0, x1) = ((x - r).max(0), (x + r).min(d[0] - 1));
+            if y < 0 || y >= d[1] || z < 0 || z >= d[2] || x0 > x1 {
+                return 0..0;
+            }
+            let first = grid.cube_index(x0 as usize, y as usize, z as usize);
+            scan.active_in_run(first, (x1 - x0 + 1) as usize)
+        };
+        let r = CACHED_RADIUS;
+        let mut row = vec![NONE; scan.active.len()];
+        let mut rows = Vec::new();
+        for c in centres {
+            let p = coords(c as usize);
+            for dz in -r..=r {
+                for dy in -r..=r {
+                    for a in in_row(p[0], p[1] + dy, p[2] + dz, r) {
+                        if row[a] == NONE {
+                            row[a] = rows.len() as u32;
+                            rows.push(a);
+                        }
+                    }
+                }
+            }
+        }
+        use rayon::prelude::*;
+        let cubes = rows
+            .par_iter()
+            .map(|&a| {
+                let p = coords(a);
+                let mut cubes = [NONE; 27];
+                for dz in -1..=1 {
+                    for dy in -1..=1 {
+                        for b in in_row(p[0], p[1] + dy, p[2] + dz, 1) {
+                            let dx = coords(b)[0] - p[0];
+                            cubes[nbhd_index([dx, dy, dz])] = b as u32;
+                        }
+                    }
+                }
+                cubes
+            })
+            .collect();
+        Self { row, cubes }
+    }
+}
+
 /// Cubes within this cube distance of a selected cube get a cached
 /// neighbourhood: every ring the passes ask for belongs to such a cube.
 const CACHED_RADIUS: i64 = 2;
@@ -304,10 +368,9 @@ pub(super) struct Merger<'a> {
     /// Cubes the near-line step may try, per selected cube, once computed
     /// (for the reach they were computed with).
     pub near_line: Option<(f64, Vec<Vec<u32>>)>,
-    /// Per active cube: its row in `nbhd`, or [`NONE`].
-    nbhd_row: Vec<u32>,
-    /// Active indices (or [`NONE`]) of the 27 cubes around each cached cube.
-    nbhd: Vec<[u32; 27]>,
+    /// The 27-neighbourhoods of the cubes near the selected ones: this
+    /// run's own, or the one table the slabs of a grid share.
+    hood: std::borrow::Cow<'a, Neighbourhoods>,
     /// The cube layers whose selected cubes take their turns and whose
     /// vertices the settle pass visits; the whole grid when `None` (see
     /// [`super::slabs`]).
@@ -316,15 +379,19 @@ pub(super) struct Merger<'a> {
 
 impl<'a> Merger<'a> {
     pub fn new(input: MergeInput<'a>, params: &MergeParams) -> Self {
-        Self::new_in_layers(input, params, None)
+        Self::new_in_layers(input, params, None, None)
     }
 
     /// A merge run in which only the selected cubes of `layers` take their
     /// turns; every selected cube's vertices are mapped to it all the same.
+    ///
+    /// `shared`, when given, holds the neighbourhoods of at least every
+    /// cube within [`CACHED_RADIUS`] of a selected cube of `layers`.
     pub fn new_in_layers(
         input: MergeInput<'a>,
         params: &MergeParams,
         layers: Option<Layers>,
+        shared: Option<&'a Neighbourhoods>,
     ) -> Self {
         let n = input.scan.active.len();
         assert_eq!(
@@ -382,8 +449,10 @@ impl<'a> Merger<'a> {
             skip_unchanged: true,
             boundary: None,
             near_line: None,
-            nbhd_row: vec![NONE; n],
-            nbhd: Vec::new(),
+            hood: match shared {
+                Some(h) => std::borrow::Cow::Borrowed(h),
+                None => std::borrow::Cow::Owned(Neighbourhoods::default()),
+            },
             layers,
         };
         let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
@@ -418,68 +487,18 @@ impl<'a> Merger<'a> {
         m.last_run = vec![NEVER; m.turn.len() * NUM_STEPS];
         m.merged_at = vec![0; m.turn.len()];
         m.find_near_rows();
-        m.cache_neighbourhoods();
+        if shared.is_none() {
+            m.hood = std::borrow::Cow::Owned(Neighbourhoods::around(
+                &input,
+                m.selected_in_order().into_iter(),
+            ));
+        }
         for c in selected {
             for v in m.vertices(c) {
                 m.add_links(v);
             }
         }
         m
-    }
-
-    /// The active cubes with x in `x - r ..= x + r` of the row `(y, z)` of
-    /// cube coordinates (rows outside the grid have none).
-    fn active_in_row(&self, x: i64, y: i64, z: i64, r: i64) -> std::ops::Range<usize> {
-        let d = self.cube_dims;
-        if y < 0 || y >= d[1] || z < 0 || z >= d[2] {
-            return 0..0;
-        }
-        let (x0, x1) = ((x - r).max(0), (x + r).min(d[0] - 1));
-        if x0 > x1 {
-            return 0..0;
-        }
-        let first = self
-            .input
-            .grid
-            .cube_index(x0 as usize, y as usize, z as usize);
-        self.input.scan.active_in_run(first, (x1 - x0 + 1) as usize)
-    }
-
-    /// Fill the neighbourhood tables for the cubes near the selected cubes.
-    fn cache_neighbourhoods(&mut self) {
-        let r = CACHED_RADIUS;
-        let mut rows = Vec::new();
-        for c in self.selected_in_order() {
-            let p = self.coords(c);
-            for dz in -r..=r {
-                for dy in -r..=r {
-                    for a in self.active_in_row(p[0], p[1] + dy, p[2] + dz, r) {
-                        if self.nbhd_row[a] == NONE {
-                            self.nbhd_row[a] = rows.len() as u32;
-                            rows.push(a as u32);
-                        }
-                    }
-                }
-            }
-        }
-        use rayon::prelude::*;
-        let this = &*self;
-        self.nbhd = rows
-            .par_iter()
-            .map(|&a| {
-                let p = this.coords(a);
-                let mut cubes = [NONE; 27];
-                for dz in -1..=1 {
-                    for dy in -1..=1 {
-                        for b in this.active_in_row(p[0], p[1] + dy, p[2] + dz, 1) {
-                            let dx = this.coords(b as u32)[0] - p[0];
-                            cubes[nbhd_index([dx, dy, dz])] = b as u32;
-                        }
-                    }
-                }
-                cubes
-            })
-            .collect();
     }
 
     /// True when active cube `a` lies in [`Self::layers`].
@@ -693,9 +712,9 @@ impl<'a> Merger<'a> {
     /// offsets, which most lookups of the passes are.
     #[inline]
     pub fn neighbour(&self, a: u32, d: Coords) -> Option<u32> {
-        let row = self.nbhd_row[a as usize];
+        let row = self.hood.row.get(a as usize).copied().unwrap_or(NONE);
         if row != NONE && d.iter().all(|x| (-1..=1).contains(x)) {
-            let x = self.nbhd[row as usize][nbhd_index(d)];
+            let x = self.hood.cubes[row as usize][nbhd_index(d)];
             return (x != NONE).then_some(x);
         }
         let p = self.coords(a);
@@ -781,7 +800,7 @@ impl<'a> Merger<'a> {
     pub fn ring(&self, a: u32, e: usize) -> Ring {
         let shape = &ring_shapes()[e];
         let mut cubes = [None; 4];
-        match self.nbhd_row[a as usize] {
+        match self.hood.row.get(a as usize).copied().unwrap_or(NONE) {
             NONE => {
                 let p = self.coords(a);
                 for (slot, d) in shape.offsets.iter().enumerate() {
@@ -789,7 +808,7 @@ impl<'a> Merger<'a> {
                 }
             }
             row => {
-                let nb = &self.nbhd[row as usize];
+                let nb = &self.hood.cubes[row as usize];
                 for (slot, &d) in shape.offsets.iter().enumerate() {
                     let x = nb[nbhd_index(d)];
                     cubes[slot] = (x != NONE).then_some(x);
