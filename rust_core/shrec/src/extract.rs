@@ -10,8 +10,8 @@ use crate::flip::{flip_bad_edges, FlipParams};
 use crate::folds::unfold;
 use crate::grid::Grid;
 use crate::isovert::{
-    compute_isovertices, corners_to_containing_cubes, dual_contouring_positions,
-    locate_isovertices, recompute_after_selection, IsovertParams,
+    compute_isovertices, corners_to_containing_cubes_in_place, dual_contouring_positions,
+    locate_isovertices, recompute_after_selection_in_place, IsovertParams,
 };
 use crate::lost_corners::{collapse_quads, reattach_lost_corners};
 use crate::marching_cubes::marching_cubes;
@@ -511,21 +511,19 @@ fn sharp(
     stages.stats.edge_cubes = isov.iter().filter(|v| v.kind == FeatureKind::Edge).count();
     stages.done("vertex locations", 0.4)?;
 
-    let isov = if shrec {
-        corners_to_containing_cubes(grid, scan, &isov)
-    } else {
-        isov
-    };
+    let mut isov = isov;
+    if shrec {
+        corners_to_containing_cubes_in_place(grid, scan, &mut isov);
+    }
     let selection = if shrec {
         select_feature_cubes(grid, scan, &isov, &params.select)
     } else {
         select_mergesharp(grid, scan, &isov, &params.select)
     };
-    let isov = if shrec {
-        recompute_after_selection(grid, scan, &isov, &selection, &isovert)
-    } else {
-        isov
-    };
+    if shrec {
+        recompute_after_selection_in_place(grid, scan, &mut isov, &selection, &isovert);
+    }
+    let isov = isov;
     for &a in &selection.order {
         match isov[a as usize].kind {
             FeatureKind::Corner => stages.stats.selected_corner_cubes += 1,

@@ -34,6 +34,19 @@ pub fn corners_to_containing_cubes(
     scan: &CubeScan,
     isov: &[IsoVertex],
 ) -> Vec<IsoVertex> {
+    let mut out = isov.to_vec();
+    corners_to_containing_cubes_in_place(grid, scan, &mut out);
+    out
+}
+
+/// [`corners_to_containing_cubes`] on the vertices in place: every claim
+/// reads the vertices as they came, so the few new ones are made first and
+/// then written.
+pub(crate) fn corners_to_containing_cubes_in_place(
+    grid: &Grid,
+    scan: &CubeScan,
+    isov: &mut [IsoVertex],
+) {
     let mut claims: Vec<(usize, f64, usize)> = Vec::new(); // (target, distance, source)
     for (a, v) in isov.iter().enumerate() {
         if v.kind != FeatureKind::Corner {
@@ -63,18 +76,23 @@ pub fn corners_to_containing_cubes(
     }
     claims.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)));
     claims.dedup_by_key(|c| c.0);
-    let mut out = isov.to_vec();
-    for (t, _, a) in claims {
-        out[t] = IsoVertex {
-            location: isov[a].location,
-            kind: FeatureKind::Corner,
-            sharp_line: None,
-            centroid: isov[t].centroid,
-            surface_point: isov[t].surface_point,
-            normal: isov[t].normal,
-        };
+    let moved: Vec<(usize, IsoVertex)> = claims
+        .into_iter()
+        .map(|(t, _, a)| {
+            let v = IsoVertex {
+                location: isov[a].location,
+                kind: FeatureKind::Corner,
+                sharp_line: None,
+                centroid: isov[t].centroid,
+                surface_point: isov[t].surface_point,
+                normal: isov[t].normal,
+            };
+            (t, v)
+        })
+        .collect();
+    for (t, v) in moved {
+        isov[t] = v;
     }
-    out
 }
 
 /// The active cube among the 26 neighbours of (inactive) cube `c` whose

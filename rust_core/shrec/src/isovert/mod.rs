@@ -46,11 +46,13 @@ pub mod svd;
 pub mod swap;
 
 pub use corners::corners_to_containing_cubes;
+pub(crate) use corners::corners_to_containing_cubes_in_place;
 pub use dc::dual_contouring_positions;
 pub use linf::{linf_closest_point_on_line, linf_distance};
 pub use locate::{compute_isovertices, locate_from_planes, locate_in_world_metric};
 pub use planes::plane_locations;
 pub use recompute::recompute_after_selection;
+pub(crate) use recompute::recompute_after_selection_in_place;
 pub use svd::PlaneSvd;
 pub use swap::swap_locations;
 
@@ -175,10 +177,10 @@ pub fn locate_isovertices(
     let grid = volume.grid();
     let mut iv = compute_isovertices(volume, gradients, scan, params)?;
     if params.swap {
-        iv = swap_locations(grid, scan, &iv, params);
+        swap::swap_locations_in_place(grid, scan, &mut iv, params);
     }
     if params.plane_locations {
-        iv = plane_locations(grid, scan, &iv);
+        planes::plane_locations_in_place(grid, scan, &mut iv);
     }
     Ok(iv)
 }

@@ -62,13 +62,26 @@ pub const DIAGONAL_OFFSETS: [[i8; 3]; 20] = [
 /// Section 6.4 on the locations of all active cubes (indexed like
 /// [`CubeScan::active`]); returns the new locations.
 pub fn plane_locations(grid: &Grid, scan: &CubeScan, isovertices: &[IsoVertex]) -> Vec<IsoVertex> {
+    let mut out = isovertices.to_vec();
+    plane_locations_in_place(grid, scan, &mut out);
+    out
+}
+
+/// [`plane_locations`] on the vertices in place: the section reads only
+/// the locations as they were and sets each cube at most once, so its few
+/// new locations are collected first and then written.
+pub(crate) fn plane_locations_in_place(
+    grid: &Grid,
+    scan: &CubeScan,
+    isovertices: &mut [IsoVertex],
+) {
     assert_eq!(
         isovertices.len(),
         scan.active.len(),
         "one isosurface vertex per active cube"
     );
-    let before = isovertices;
-    let mut out = before.to_vec();
+    let before = &*isovertices;
+    let mut out: Vec<(usize, IsoVertex)> = Vec::new();
     let mut assigned = vec![false; before.len()];
     let holds_own = |a: usize| contains(cube_low(grid, scan.active[a]), before[a].location);
     let cd = grid.cube_dims();
@@ -124,22 +137,27 @@ pub fn plane_locations(grid: &Grid, scan: &CubeScan, isovertices: &[IsoVertex]) 
                 if assigned[e] || holds_own(e) {
                     continue;
                 }
-                out[e] = IsoVertex {
-                    location: p,
-                    kind: FeatureKind::Edge,
-                    sharp_line: Some(Line {
-                        point: p,
-                        dir: line.dir,
-                    }),
-                    centroid: before[e].centroid,
-                    surface_point: before[e].surface_point,
-                    normal: before[e].normal,
-                };
+                out.push((
+                    e,
+                    IsoVertex {
+                        location: p,
+                        kind: FeatureKind::Edge,
+                        sharp_line: Some(Line {
+                            point: p,
+                            dir: line.dir,
+                        }),
+                        centroid: before[e].centroid,
+                        surface_point: before[e].surface_point,
+                        normal: before[e].normal,
+                    },
+                ));
                 assigned[e] = true;
             }
         }
     }
-    out
+    for (e, v) in out {
+        isovertices[e] = v;
+    }
 }
 
 /// Where `line` meets the plane through the midpoint of the two centres

@@ -37,6 +37,20 @@ pub fn recompute_after_selection(
     selection: &Selection,
     params: &IsovertParams,
 ) -> Vec<IsoVertex> {
+    let mut out = isovertices.to_vec();
+    recompute_after_selection_in_place(grid, scan, &mut out, selection, params);
+    out
+}
+
+/// [`recompute_after_selection`] on the vertices in place: each cube's new
+/// vertex depends on its own old one only.
+pub(crate) fn recompute_after_selection_in_place(
+    grid: &Grid,
+    scan: &CubeScan,
+    isovertices: &mut [IsoVertex],
+    selection: &Selection,
+    params: &IsovertParams,
+) {
     assert_eq!(
         isovertices.len(),
         scan.active.len(),
@@ -47,38 +61,38 @@ pub fn recompute_after_selection(
         scan.active.len(),
         "one selection state per active cube"
     );
+    let recomputed = |a: usize, v: IsoVertex| -> IsoVertex {
+        if selection.state[a] == CubeState::Selected {
+            return v;
+        }
+        let own = scan.active[a];
+        let low = cube_low(grid, own);
+        if contains(low, v.location) {
+            return v;
+        }
+        let outside = distance_outside(low, v.location);
+        let far = outside.is_nan() || outside > params.max_outside;
+        let mut in_other_active = false;
+        if !far {
+            for_each_cube_containing(grid, v.location, |cube| {
+                in_other_active |= cube != own && scan.active_index(cube).is_some();
+            });
+        }
+        if far || in_other_active {
+            IsoVertex {
+                location: v.surface_point,
+                kind: FeatureKind::Smooth,
+                sharp_line: None,
+                centroid: v.centroid,
+                surface_point: v.surface_point,
+                normal: v.normal,
+            }
+        } else {
+            v
+        }
+    };
     isovertices
-        .par_iter()
+        .par_iter_mut()
         .enumerate()
-        .map(|(a, &v)| {
-            if selection.state[a] == CubeState::Selected {
-                return v;
-            }
-            let own = scan.active[a];
-            let low = cube_low(grid, own);
-            if contains(low, v.location) {
-                return v;
-            }
-            let outside = distance_outside(low, v.location);
-            let far = outside.is_nan() || outside > params.max_outside;
-            let mut in_other_active = false;
-            if !far {
-                for_each_cube_containing(grid, v.location, |cube| {
-                    in_other_active |= cube != own && scan.active_index(cube).is_some();
-                });
-            }
-            if far || in_other_active {
-                IsoVertex {
-                    location: v.surface_point,
-                    kind: FeatureKind::Smooth,
-                    sharp_line: None,
-                    centroid: v.centroid,
-                    surface_point: v.surface_point,
-                    normal: v.normal,
-                }
-            } else {
-                v
-            }
-        })
-        .collect()
+        .for_each(|(a, slot)| *slot = recomputed(a, *slot));
 }

@@ -40,12 +40,24 @@ pub fn swap_locations(
     isovertices: &[IsoVertex],
     params: &IsovertParams,
 ) -> Vec<IsoVertex> {
+    let mut out = isovertices.to_vec();
+    swap_locations_in_place(grid, scan, &mut out, params);
+    out
+}
+
+/// [`swap_locations`] on the vertices in place: the swaps read the
+/// locations as the earlier swaps left them, so no copy is needed.
+pub(crate) fn swap_locations_in_place(
+    grid: &Grid,
+    scan: &CubeScan,
+    out: &mut [IsoVertex],
+    params: &IsovertParams,
+) {
     assert_eq!(
-        isovertices.len(),
+        out.len(),
         scan.active.len(),
         "one isosurface vertex per active cube"
     );
-    let mut out = isovertices.to_vec();
     for a in 0..out.len() {
         let v = out[a];
         if v.kind == FeatureKind::Smooth {
@@ -98,5 +110,4 @@ pub fn swap_locations(
             };
         }
     }
-    out
 }
