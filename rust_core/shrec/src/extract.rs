@@ -20,8 +20,8 @@ use crate::mesh::FeatureKind;
 use crate::mesh::Mesh;
 use crate::needles::{collapse_needles, NeedleParams};
 use crate::orientation::Inside;
-use crate::pinches::heal_pinches;
-use crate::pockets::remove_pockets;
+use crate::pinches::heal_pinches_from;
+use crate::pockets::{remove_pockets, remove_pockets_from, Topology};
 use crate::progress::Progress;
 use crate::scan::CubeScan;
 use crate::select::{select_feature_cubes, select_mergesharp, SelectParams};
@@ -577,14 +577,19 @@ fn sharp(
     stages.done("quadrilaterals", 0.85)?;
     if shrec {
         stages.stats.removed_fins = remove_opposite_pairs(&mut triangles) / 2;
-        stages.stats.removed_pockets = remove_pockets(&mut triangles, &positions);
-        stages.stats.healed_pinches = heal_pinches(
+        // The pinch repair starts from what the pocket removal found when
+        // it removed nothing.
+        let topology = Topology::new(&triangles);
+        stages.stats.removed_pockets = remove_pockets_from(&mut triangles, &positions, &topology);
+        stages.stats.healed_pinches = heal_pinches_from(
             &full_quads,
             &mut vertex_map,
             &positions,
             &mut triangles,
             !face_positive,
+            (stages.stats.removed_pockets == 0).then_some(&topology),
         );
+        drop(topology);
         if let Some(r) = reattach_lost_corners(
             grid,
             scan,

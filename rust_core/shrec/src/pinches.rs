@@ -28,7 +28,7 @@
 
 use crate::collapse::remove_opposite_pairs;
 use crate::lost_corners::collapse_quads;
-use crate::pockets::{packed_edge_key, remove_pockets, singular_vertices};
+use crate::pockets::{packed_edge_key, remove_pockets, singular_vertices, Topology};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A change of the collapse map: (dual vertex, new target) pairs.
@@ -169,7 +169,22 @@ pub fn heal_pinches(
     triangles: &mut Vec<[u32; 3]>,
     reverse: bool,
 ) -> usize {
-    let (mut edges, mut vertices) = pinches(triangles);
+    heal_pinches_from(quads, vertex_map, positions, triangles, reverse, None)
+}
+
+/// [`heal_pinches`], given the [`Topology`] of `triangles` when it is known.
+pub(crate) fn heal_pinches_from(
+    quads: &[[u32; 4]],
+    vertex_map: &mut [u32],
+    positions: &[[f64; 3]],
+    triangles: &mut Vec<[u32; 3]>,
+    reverse: bool,
+    topology: Option<&Topology>,
+) -> usize {
+    let (mut edges, mut vertices) = match topology {
+        Some(t) => (t.pinched_edges(triangles), t.singular_vertices()),
+        None => pinches(triangles),
+    };
     if edges.is_empty() && vertices.is_empty() {
         return 0;
     }

@@ -57,12 +57,63 @@ fn triangles_on(edges: &[(u64, u32)], key: u64) -> &[(u64, u32)] {
 /// Removes the pockets touching non-manifold edges or vertices; returns how
 /// many triangles went.
 pub fn remove_pockets(triangles: &mut Vec<[u32; 3]>, positions: &[[f64; 3]]) -> usize {
-    let edges = edge_triangles(triangles);
+    let topology = Topology::new(triangles);
+    remove_pockets_from(triangles, positions, &topology)
+}
+
+/// The edges of a mesh with their triangles, and its singular vertices:
+/// what the pocket and pinch repairs both start from, found once when the
+/// first changes nothing.
+pub(crate) struct Topology {
+    /// [`edge_triangles`].
+    edges: Vec<(u64, u32)>,
+    /// [`singular_vertices`].
+    singular: rustc_hash::FxHashSet<u32>,
+}
+
+impl Topology {
+    pub fn new(triangles: &[[u32; 3]]) -> Self {
+        let (edges, singular) = rayon::join(
+            || edge_triangles(triangles),
+            || singular_vertices(triangles),
+        );
+        Self { edges, singular }
+    }
+
+    /// The edges with other than one triangle each way (open edges, with
+    /// one triangle, aside), sorted.
+    pub fn pinched_edges(&self, triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
+        let forward = |&(key, t): &(u64, u32)| {
+            let (lo, hi) = ((key >> 32) as u32, key as u32);
+            let tri = triangles[t as usize];
+            (0..3).any(|k| tri[k] == lo && tri[(k + 1) % 3] == hi)
+        };
+        self.edges
+            .chunk_by(|x, y| x.0 == y.0)
+            .filter(|run| run.len() > 2 || (run.len() == 2 && forward(&run[0]) == forward(&run[1])))
+            .map(|run| ((run[0].0 >> 32) as u32, run[0].0 as u32))
+            .collect()
+    }
+
+    /// The singular vertices, sorted.
+    pub fn singular_vertices(&self) -> Vec<u32> {
+        let mut v: Vec<u32> = self.singular.iter().copied().collect();
+        v.sort_unstable();
+        v
+    }
+}
+
+/// [`remove_pockets`] from the mesh's [`Topology`].
+pub(crate) fn remove_pockets_from(
+    triangles: &mut Vec<[u32; 3]>,
+    positions: &[[f64; 3]],
+    topology: &Topology,
+) -> usize {
+    let (edges, singular_v) = (&topology.edges, &topology.singular);
     let singular_edge = |t: &[u32; 3], k: usize| {
-        triangles_on(&edges, packed_edge_key(t[k], t[(k + 1) % 3])).len() != 2
+        triangles_on(edges, packed_edge_key(t[k], t[(k + 1) % 3])).len() != 2
     };
     let any_singular_edge = edges.chunk_by(|x, y| x.0 == y.0).any(|run| run.len() != 2);
-    let singular_v = singular_vertices(triangles);
     if singular_v.is_empty() && !any_singular_edge {
         return 0;
     }
