@@ -49,6 +49,7 @@
 use crate::crease_repair::{Collapser, Tentative, GONE};
 use crate::flip::{cos_between, spoils_triangle};
 use crate::mesh::FeatureKind;
+use crate::vec3::triangle_normal as normal;
 use rustc_hash::FxHashSet as HashSet;
 
 /// Passes over the folded triangles; each looks at those the previous one
@@ -71,20 +72,27 @@ pub fn unfold(
     cos_sharp: f64,
     cos_min_angle: f64,
 ) -> usize {
-    let mut m = Collapser::new(std::mem::take(triangles), positions, kinds, cos_sharp);
     let across = Across::new(lines);
+    // The first pass's defective triangles, found without the collapser's
+    // per-vertex lists: a mesh with none is left as it is at once.
+    let first = defective_at_start(triangles, positions, &across, cos_fold);
+    if first.is_empty() {
+        return 0;
+    }
+    let mut first = Some(first);
+    let mut m = Collapser::new(std::mem::take(triangles), positions, kinds, cos_sharp);
     let defective = |m: &Collapser, t: u32| is_folded(m, t, cos_fold) || across.live(m, t);
     let mut collapsed = 0;
     for _ in 0..MAX_PASSES {
         // Read-only over the mesh, so in parallel; collected in id order.
-        let folded: Vec<u32> = {
+        let folded: Vec<u32> = first.take().unwrap_or_else(|| {
             use rayon::prelude::*;
             let m = &m;
             (0..m.triangles.len() as u32)
                 .into_par_iter()
                 .filter(|&t| defective(m, t))
                 .collect()
-        };
+        });
         let before = collapsed;
         for t in folded {
             if !defective(&m, t) {
@@ -150,6 +158,43 @@ fn may_collapse(from: FeatureKind, into: FeatureKind) -> bool {
         FeatureKind::Edge => into != FeatureKind::Smooth,
         FeatureKind::Corner => false,
     }
+}
+
+/// The triangles of a mesh none of whose triangles is gone that the first
+/// pass of [`unfold`] takes as defective ([`is_folded`] or across a line),
+/// in id order: the same tests on each triangle's normal and the stars of
+/// its corners, computed once per triangle and per vertex, in parallel.
+fn defective_at_start(
+    triangles: &[[u32; 3]],
+    positions: &[[f64; 3]],
+    across: &Across,
+    cos_fold: f64,
+) -> Vec<u32> {
+    use rayon::prelude::*;
+    let p = |v: u32| positions[v as usize];
+    let normals: Vec<[f64; 3]> = triangles
+        .par_iter()
+        .map(|t| normal(p(t[0]), p(t[1]), p(t[2])))
+        .collect();
+    let (start, stars) = crate::pockets::vertex_stars(triangles);
+    let star = |v: u32| &stars[start[v as usize] as usize..start[v as usize + 1] as usize];
+    (0..triangles.len() as u32)
+        .into_par_iter()
+        .filter(|&t| {
+            let tri = triangles[t as usize];
+            let n = normals[t as usize];
+            let folded = (0..3).any(|k| {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                star(b).iter().any(|&u| {
+                    let other = triangles[u as usize];
+                    u != t
+                        && (0..3).any(|j| other[j] == b && other[(j + 1) % 3] == a)
+                        && cos_between(n, normals[u as usize]).is_some_and(|c| c < cos_fold)
+                })
+            });
+            folded || is_across(n, tri, across.lines, across.cos)
+        })
+        .collect()
 }
 
 /// True when live triangle `t` has a neighbour across one of its edges (the

@@ -84,13 +84,20 @@ pub fn collapse_needles(
     let max_angle = params.max_angle_deg.to_radians();
     let cos_turn = params.max_normal_change_deg.to_radians().cos();
     let mut alive = vec![true; triangles.len()];
-    // Triangles around each vertex (dead ones are skipped on use).
-    let mut around: Vec<Vec<usize>> = vec![Vec::new(); positions.len()];
-    for (t, tri) in triangles.iter().enumerate() {
-        for &v in tri {
-            around[v as usize].push(t);
+    // Triangles around each vertex (dead ones are skipped on use), made
+    // when the first needle is found: before any collapse, so from the mesh
+    // as it came. Most meshes have none.
+    let mut around: Option<Vec<Vec<usize>>> = None;
+    let num_vertices = positions.len();
+    let stars = |triangles: &[[u32; 3]]| {
+        let mut around: Vec<Vec<usize>> = vec![Vec::new(); num_vertices];
+        for (t, tri) in triangles.iter().enumerate() {
+            for &v in tri {
+                around[v as usize].push(t);
+            }
         }
-    }
+        around
+    };
     // The needle of a triangle and its shortest side, when it is one: what
     // a sweep looks at first, from the triangle's corners alone.
     let needle = |tri: [u32; 3], positions: &[V]| {
@@ -133,16 +140,9 @@ pub fn collapse_needles(
                 continue;
             };
             let (u, v) = (tri[k], tri[(k + 1) % 3]);
+            let around = around.get_or_insert_with(|| stars(triangles));
             if try_collapse(
-                u,
-                v,
-                angle,
-                cos_turn,
-                triangles,
-                positions,
-                kinds,
-                &mut alive,
-                &mut around,
+                u, v, angle, cos_turn, triangles, positions, kinds, &mut alive, around,
             ) {
                 touched[u as usize] = true;
                 touched[v as usize] = true;
