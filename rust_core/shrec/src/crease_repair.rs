@@ -646,6 +646,14 @@ fn collapse_spurious_from(
     }
     let cos_deviation = params.max_normal_deviation_deg.to_radians().cos();
     let cos_min_angle = params.min_angle_deg.to_radians().cos();
+    // Only a smooth vertex with a sharp edge is ever collapsed: without one
+    // the mesh stays as it is, and the per-vertex lists are not needed.
+    let smooth_with_sharp_edge = |degree: &[u32]| {
+        (degree.iter().zip(kinds)).any(|(&d, &k)| d > 0 && k == FeatureKind::Smooth)
+    };
+    if degree_at_start.is_some_and(|d| !smooth_with_sharp_edge(d)) {
+        return 0;
+    }
     let mut m = Collapser::new(
         std::mem::take(triangles),
         positions,
