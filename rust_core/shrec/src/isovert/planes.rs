@@ -67,97 +67,120 @@ pub fn plane_locations(grid: &Grid, scan: &CubeScan, isovertices: &[IsoVertex]) 
     out
 }
 
-/// [`plane_locations`] on the vertices in place: the section reads only
-/// the locations as they were and sets each cube at most once, so its few
-/// new locations are collected first and then written.
+/// [`plane_locations`] on the vertices in place. The section reads only
+/// the locations as they were, and the first edge cube (in order) to reach
+/// a cube sets it: the proposals of every edge cube are found in parallel,
+/// and taken in order, each cube at most once.
 pub(crate) fn plane_locations_in_place(
     grid: &Grid,
     scan: &CubeScan,
     isovertices: &mut [IsoVertex],
 ) {
+    use rayon::prelude::*;
     assert_eq!(
         isovertices.len(),
         scan.active.len(),
         "one isosurface vertex per active cube"
     );
     let before = &*isovertices;
-    let mut out: Vec<(usize, IsoVertex)> = Vec::new();
-    let mut assigned = vec![false; before.len()];
     let holds_own = |a: usize| contains(cube_low(grid, scan.active[a]), before[a].location);
-    let cd = grid.cube_dims();
-    for a in 0..before.len() {
-        let v = before[a];
-        let (FeatureKind::Edge, Some(line)) = (v.kind, v.sharp_line) else {
-            continue;
-        };
-        if !holds_own(a) {
-            continue;
-        }
-        let ca = grid.cube_coords(scan.active[a]);
-        let centre_a = centre_of(ca.map(|x| x as f64));
-        for d in DIAGONAL_OFFSETS {
-            let Some(cb) = offset(ca, d, cd) else {
-                continue;
-            };
-            let Some(b) = scan.active_index(grid.cube_index(cb[0], cb[1], cb[2])) else {
-                continue;
-            };
-            if before[b].kind == FeatureKind::Smooth || !holds_own(b) {
-                continue;
-            }
-            let centre_b = centre_of(cb.map(|x| x as f64));
-            let nearest = linf_closest_point_on_line(line.point, line.dir, centre_b);
-            if linf_distance(nearest, centre_b) > HALF_CUBE + CONTAINMENT_TOLERANCE {
-                continue;
-            }
-            let Some(p) = intersect_separating_plane(line, centre_a, centre_b) else {
-                continue;
-            };
-            // The in-between cubes: c moved along a non-empty proper subset
-            // of the offset's non-zero axes.
-            let axes: Vec<usize> = (0..3).filter(|&t| d[t] != 0).collect();
-            let full = (1usize << axes.len()) - 1;
-            for subset in 1..full {
-                let mut step = [0i8; 3];
-                for (bit, &t) in axes.iter().enumerate() {
-                    if subset >> bit & 1 == 1 {
-                        step[t] = d[t];
-                    }
-                }
-                let Some(ce) = offset(ca, step, cd) else {
-                    continue;
-                };
-                let low_e = ce.map(|x| x as f64);
-                if !contains(low_e, p) {
-                    continue;
-                }
-                let Some(e) = scan.active_index(grid.cube_index(ce[0], ce[1], ce[2])) else {
-                    continue;
-                };
-                if assigned[e] || holds_own(e) {
-                    continue;
-                }
-                out.push((
-                    e,
-                    IsoVertex {
-                        location: p,
-                        kind: FeatureKind::Edge,
-                        sharp_line: Some(Line {
-                            point: p,
-                            dir: line.dir,
-                        }),
-                        centroid: before[e].centroid,
-                        surface_point: before[e].surface_point,
-                        normal: before[e].normal,
-                    },
-                ));
-                assigned[e] = true;
-            }
+    let proposals: Vec<(usize, IsoVertex)> = (0..before.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .flat_map_iter(|a| proposals_of(grid, scan, before, a, &holds_own))
+        .collect();
+    let mut assigned = vec![false; before.len()];
+    let mut out = Vec::new();
+    for (e, v) in proposals {
+        if !assigned[e] {
+            assigned[e] = true;
+            out.push((e, v));
         }
     }
     for (e, v) in out {
         isovertices[e] = v;
     }
+}
+
+/// The new locations edge cube `a` gives the cubes between it and a
+/// diagonal neighbour (section 6.4), in the order the section visits them.
+fn proposals_of(
+    grid: &Grid,
+    scan: &CubeScan,
+    before: &[IsoVertex],
+    a: usize,
+    holds_own: &impl Fn(usize) -> bool,
+) -> Vec<(usize, IsoVertex)> {
+    let mut out = Vec::new();
+    let v = before[a];
+    let (FeatureKind::Edge, Some(line)) = (v.kind, v.sharp_line) else {
+        return out;
+    };
+    if !holds_own(a) {
+        return out;
+    }
+    let cd = grid.cube_dims();
+    let ca = grid.cube_coords(scan.active[a]);
+    let centre_a = centre_of(ca.map(|x| x as f64));
+    for d in DIAGONAL_OFFSETS {
+        let Some(cb) = offset(ca, d, cd) else {
+            continue;
+        };
+        let Some(b) = scan.active_index(grid.cube_index(cb[0], cb[1], cb[2])) else {
+            continue;
+        };
+        if before[b].kind == FeatureKind::Smooth || !holds_own(b) {
+            continue;
+        }
+        let centre_b = centre_of(cb.map(|x| x as f64));
+        let nearest = linf_closest_point_on_line(line.point, line.dir, centre_b);
+        if linf_distance(nearest, centre_b) > HALF_CUBE + CONTAINMENT_TOLERANCE {
+            continue;
+        }
+        let Some(p) = intersect_separating_plane(line, centre_a, centre_b) else {
+            continue;
+        };
+        // The in-between cubes: c moved along a non-empty proper subset of
+        // the offset's non-zero axes.
+        let axes: Vec<usize> = (0..3).filter(|&t| d[t] != 0).collect();
+        let full = (1usize << axes.len()) - 1;
+        for subset in 1..full {
+            let mut step = [0i8; 3];
+            for (bit, &t) in axes.iter().enumerate() {
+                if subset >> bit & 1 == 1 {
+                    step[t] = d[t];
+                }
+            }
+            let Some(ce) = offset(ca, step, cd) else {
+                continue;
+            };
+            let low_e = ce.map(|x| x as f64);
+            if !contains(low_e, p) {
+                continue;
+            }
+            let Some(e) = scan.active_index(grid.cube_index(ce[0], ce[1], ce[2])) else {
+                continue;
+            };
+            if holds_own(e) {
+                continue;
+            }
+            out.push((
+                e,
+                IsoVertex {
+                    location: p,
+                    kind: FeatureKind::Edge,
+                    sharp_line: Some(Line {
+                        point: p,
+                        dir: line.dir,
+                    }),
+                    centroid: before[e].centroid,
+                    surface_point: before[e].surface_point,
+                    normal: before[e].normal,
+                },
+            ));
+        }
+    }
+    out
 }
 
 /// Where `line` meets the plane through the midpoint of the two centres
