@@ -14,8 +14,11 @@ use crate::scan::CubeScan;
 use rayon::prelude::*;
 
 /// Classes with fewer candidates than this are evaluated on the calling
-/// thread (the result is the same either way).
-pub(crate) const MIN_PARALLEL_CLASS: usize = 32;
+/// thread (the result is the same either way). A decision takes about a
+/// microsecond and handing a class to the pool tens of them: the Flange's
+/// classes of about 85 candidates (18,357 edge cubes in 216 classes, eleven
+/// sweeps) took longer on 2 threads than on 1 with a limit of 32.
+pub(crate) const MIN_PARALLEL_CLASS: usize = 256;
 
 /// Cube distance within which any rule reads the selection state, when
 /// locations are closer than [`MAX_INDEPENDENT_NEVER_BEYOND`] to their cube
