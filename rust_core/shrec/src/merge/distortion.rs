@@ -104,7 +104,7 @@ impl Merger<'_> {
         let w = self.input.isov[c as usize].location;
         let ok = triangles
             .iter()
-            .all(|t| small_angle_ok(w, t.w1, t.w2, self.min_angle));
+            .all(|t| small_angle_ok_with(w, t.w1, t.w2, self.min_angle));
         if ok {
             Ok(())
         } else {
@@ -116,7 +116,7 @@ impl Merger<'_> {
     fn fold_on(&self, triangles: &[TestTriangle], c: u32) -> Result<(), Reject> {
         let w = self.input.isov[c as usize].location;
         let ok = triangles.iter().all(|t| {
-            normal_ok(t.tilde, w, t.w1, t.w2, self.max_normal_change)
+            normal_ok_with(t.tilde, w, t.w1, t.w2, self.max_normal_change)
                 || orientation_ok(w, t.w1, t.w2, t.centres, t.axis)
         });
         if ok {
@@ -127,22 +127,71 @@ impl Merger<'_> {
     }
 }
 
-/// Angle between two vectors in radians; `None` when one of them is zero.
-fn angle_between(u: [f64; 3], v: [f64; 3]) -> Option<f64> {
-    let n = (dot(u, u) * dot(v, v)).sqrt();
-    (n > 0.0).then(|| (dot(u, v) / n).clamp(-1.0, 1.0).acos())
+/// An angle limit (radians) with its cosine, so that most comparisons
+/// with it need no acos.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct AngleLimit {
+    radians: f64,
+    cos: f64,
+}
+
+/// Cosines farther than this from the limit's are decided without acos:
+/// the angles then differ from the limit by at least as much (acos falls
+/// at least as steeply as -1), far beyond the last-bit errors of cos and
+/// acos, so the decision is the one the computed angle gives.
+const COS_GUARD: f64 = 1e-9;
+
+impl AngleLimit {
+    pub fn new(radians: f64) -> Self {
+        Self {
+            radians,
+            cos: radians.cos(),
+        }
+    }
+
+    /// How the angle between `u` and `v` compares with the limit, as the
+    /// computed angle `acos(u . v / (|u| |v|))` does; `None` when one of them
+    /// is zero (or the angle is not a number).
+    fn compare(&self, u: [f64; 3], v: [f64; 3]) -> Option<std::cmp::Ordering> {
+        use std::cmp::Ordering;
+        let n = (dot(u, u) * dot(v, v)).sqrt();
+        // Zero or not a number: no angle.
+        if n.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let c = (dot(u, v) / n).clamp(-1.0, 1.0);
+        if (0.0..=std::f64::consts::PI).contains(&self.radians) {
+            if c < self.cos - COS_GUARD {
+                return Some(Ordering::Greater);
+            }
+            if c > self.cos + COS_GUARD {
+                return Some(Ordering::Less);
+            }
+        }
+        c.acos().partial_cmp(&self.radians)
+    }
 }
 
 /// Test 4 on one triangle: the angles of `(w, w1, w2)` at `w1` and at `w2`
 /// are at least `min_angle` (radians). A degenerate corner fails.
+#[cfg(test)]
 pub(super) fn small_angle_ok(w: [f64; 3], w1: [f64; 3], w2: [f64; 3], min_angle: f64) -> bool {
-    let at = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| angle_between(sub(q, p), sub(r, p));
-    let ok = |angle: Option<f64>| angle.is_some_and(|x| x >= min_angle);
-    ok(at(w1, w, w2)) && ok(at(w2, w, w1))
+    small_angle_ok_with(w, w1, w2, AngleLimit::new(min_angle))
+}
+
+/// [`small_angle_ok`] with the limit's cosine at hand.
+fn small_angle_ok_with(w: [f64; 3], w1: [f64; 3], w2: [f64; 3], min_angle: AngleLimit) -> bool {
+    let ok = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
+        min_angle
+            .compare(sub(q, p), sub(r, p))
+            .is_some_and(|o| o != std::cmp::Ordering::Less)
+    };
+    ok(w1, w, w2) && ok(w2, w, w1)
 }
 
 /// The normal part of test 5: the normal of `(w, w1, w2)` is within
 /// `max_change` (radians, exclusive) of the normal of `(tilde, w1, w2)`.
+#[cfg(test)]
 pub(super) fn normal_ok(
     tilde: [f64; 3],
     w: [f64; 3],
@@ -150,9 +199,20 @@ pub(super) fn normal_ok(
     w2: [f64; 3],
     max_change: f64,
 ) -> bool {
+    normal_ok_with(tilde, w, w1, w2, AngleLimit::new(max_change))
+}
+
+/// [`normal_ok`] with the limit's cosine at hand.
+fn normal_ok_with(
+    tilde: [f64; 3],
+    w: [f64; 3],
+    w1: [f64; 3],
+    w2: [f64; 3],
+    max_change: AngleLimit,
+) -> bool {
     let before = cross(sub(w1, tilde), sub(w2, tilde));
     let after = cross(sub(w1, w), sub(w2, w));
-    angle_between(before, after).is_some_and(|x| x < max_change)
+    max_change.compare(before, after) == Some(std::cmp::Ordering::Less)
 }
 
 /// The orientation part of test 5: projected onto the plane perpendicular to
@@ -172,4 +232,54 @@ pub(super) fn orientation_ok(
     let cubes = orient(centres[0], centres[1], centres[2]);
     let merged = orient(w, w1, w2);
     cubes * merged > 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The comparison decides as the computed angle does, also for angles a
+    /// hair either side of the limit, at either end of the range and for
+    /// limits outside it.
+    #[test]
+    fn angle_limit_compares_as_the_computed_angle() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for limit in [
+            0.0,
+            1e-3,
+            0.35,
+            1.0,
+            std::f64::consts::FRAC_PI_2,
+            3.0,
+            std::f64::consts::PI,
+            4.0,
+        ] {
+            let lim = AngleLimit::new(limit);
+            for i in 0..4000 {
+                // Angles spread over [0, pi], and crowded around the limit.
+                let a = if i % 2 == 0 {
+                    unit() * std::f64::consts::PI
+                } else {
+                    limit + (unit() - 0.5) * 1e-8
+                };
+                let u = [1.0, 0.0, 0.0];
+                let v = [a.cos(), a.sin(), 0.0].map(|x| x * (0.5 + unit()));
+                let n = (dot(u, u) * dot(v, v)).sqrt();
+                let expected = (n > 0.0)
+                    .then(|| (dot(u, v) / n).clamp(-1.0, 1.0).acos())
+                    .and_then(|x| x.partial_cmp(&limit));
+                assert_eq!(lim.compare(u, v), expected, "limit {limit} angle {a}");
+            }
+        }
+        assert_eq!(
+            AngleLimit::new(0.5).compare([0.0; 3], [1.0, 0.0, 0.0]),
+            None
+        );
+    }
 }

@@ -309,10 +309,10 @@ pub(super) struct Layers {
 /// The map under construction and everything the tests look up.
 pub(super) struct Merger<'a> {
     pub input: MergeInput<'a>,
-    /// Test 4 threshold, radians.
-    pub min_angle: f64,
-    /// Test 5 threshold, radians.
-    pub max_normal_change: f64,
+    /// Test 4 threshold.
+    pub min_angle: super::distortion::AngleLimit,
+    /// Test 5 threshold.
+    pub max_normal_change: super::distortion::AngleLimit,
     pub extended: bool,
     /// [`super::MergeParams::corner_claims`].
     pub corner_claims: bool,
@@ -422,8 +422,12 @@ impl<'a> Merger<'a> {
         let cd = input.grid.cube_dims();
         let mut m = Self {
             input,
-            min_angle: params.min_triangle_angle_deg.to_radians(),
-            max_normal_change: params.max_normal_change_deg.to_radians(),
+            min_angle: super::distortion::AngleLimit::new(
+                params.min_triangle_angle_deg.to_radians(),
+            ),
+            max_normal_change: super::distortion::AngleLimit::new(
+                params.max_normal_change_deg.to_radians(),
+            ),
             extended: params.extended,
             corner_claims: params.corner_claims,
             tangent_plane_reach: params.tangent_plane_reach,
