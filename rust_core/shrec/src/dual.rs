@@ -256,8 +256,10 @@ pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool)
                 3 => Some([tri(v[0], v[1], v[2]), [u32::MAX; 3]]),
                 4 if v[0] != v[2] && v[1] != v[3] => {
                     let p = |i: usize| positions[v[i] as usize];
-                    let split02 = min_angle(p(0), p(1), p(2)).min(min_angle(p(0), p(2), p(3)));
-                    let split13 = min_angle(p(0), p(1), p(3)).min(min_angle(p(1), p(2), p(3)));
+                    // The cosines of the smallest angles of each split's
+                    // two triangles.
+                    let c02 = [largest_cos(p(0), p(1), p(2)), largest_cos(p(0), p(2), p(3))];
+                    let c13 = [largest_cos(p(0), p(1), p(3)), largest_cos(p(1), p(2), p(3))];
                     // A non-convex quadrilateral split through its reflex
                     // vertex is two triangles facing one way; the other split
                     // overlaps itself (a fold), however good its angles.
@@ -266,7 +268,7 @@ pub fn triangulate(polygons: &[[u32; 4]], positions: &[[f64; 3]], reverse: bool)
                     let use02 = if fold02 != fold13 {
                         fold13
                     } else {
-                        split02 >= split13
+                        smallest_angle_at_least(c02, c13)
                     };
                     Some(if use02 {
                         [tri(v[0], v[1], v[2]), tri(v[0], v[2], v[3])]
@@ -300,6 +302,34 @@ pub fn min_angle(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     // The smallest angle has the largest cosine, and acos falls
     // monotonically: one acos of the largest cosine is the smallest of the
     // three angles (a corner with a zero side counts as cosine 1, angle 0).
+    largest_cos(a, b, c).acos()
+}
+
+/// Cosines closer than this are compared through their angles (see
+/// [`smallest_angle_at_least`]).
+const COS_TIE: f64 = 1e-12;
+
+/// Whether the smaller of the angles with cosines `a` is at least the
+/// smaller of those with cosines `b` (all in [-1, 1]), as their acos
+/// compare, with acos taken only when the largest cosines of the two
+/// pairs are within [`COS_TIE`]: farther apart, the angles differ by at
+/// least as much (acos falls at least as steeply as -1), far beyond the
+/// last-bit errors of acos, so the order of the cosines decides.
+pub(crate) fn smallest_angle_at_least(a: [f64; 2], b: [f64; 2]) -> bool {
+    let (ca, cb) = (a[0].max(a[1]), b[0].max(b[1]));
+    if ca < cb - COS_TIE {
+        true
+    } else if ca > cb + COS_TIE {
+        false
+    } else {
+        a[0].acos().min(a[1].acos()) >= b[0].acos().min(b[1].acos())
+    }
+}
+
+/// The cosine of the smallest interior angle of a triangle: the largest
+/// of its three cosines, clamped to [-1, 1] (1 for a corner with a zero
+/// side, as [`min_angle`] counts it).
+pub(crate) fn largest_cos(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     let cos = |p: [f64; 3], q: [f64; 3], r: [f64; 3]| {
         let u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
         let w = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
@@ -310,5 +340,37 @@ pub fn min_angle(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
         }
         ((u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / (nu * nw)).clamp(-1.0, 1.0)
     };
-    cos(a, b, c).max(cos(b, c, a)).max(cos(c, a, b)).acos()
+    cos(a, b, c).max(cos(b, c, a)).max(cos(c, a, b))
+}
+
+#[cfg(test)]
+mod split_tests {
+    use super::*;
+
+    /// The guarded comparison decides as the angles do, for cosines spread
+    /// over [-1, 1] and for pairs within a few last bits of each other.
+    #[test]
+    fn smallest_angle_comparison_agrees_with_acos() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for i in 0..20000 {
+            let a = [2.0 * unit() - 1.0, 2.0 * unit() - 1.0];
+            let b = if i % 2 == 0 {
+                [2.0 * unit() - 1.0, 2.0 * unit() - 1.0]
+            } else {
+                // Near ties: the same cosines nudged by a few ulps.
+                let nudge = |x: f64| f64::from_bits((x.to_bits() as i64 + (i % 7) - 3) as u64);
+                [nudge(a[0]).clamp(-1.0, 1.0), nudge(a[1]).clamp(-1.0, 1.0)]
+            };
+            let expected = a[0].acos().min(a[1].acos()) >= b[0].acos().min(b[1].acos());
+            assert_eq!(smallest_angle_at_least(a, b), expected, "{a:?} {b:?}");
+        }
+        assert!(smallest_angle_at_least([f64::NAN, 0.5], [0.5, 0.9]));
+        assert!(!smallest_angle_at_least([f64::NAN; 2], [0.5, 0.9]));
+    }
 }
