@@ -554,11 +554,18 @@ fn sharp(
         selection: &selection,
         vertex_positions: &unmerged,
     };
-    let map = if shrec {
-        merge(&input, &params.merge)
-    } else {
-        merge_mergesharp(&input)
-    };
+    // The quadrilaterals depend only on the dual vertices: they are made
+    // while merging runs, on a thread its slabs leave idle.
+    let (map, full_quads) = rayon::join(
+        || {
+            if shrec {
+                merge(&input, &params.merge)
+            } else {
+                merge_mergesharp(&input)
+            }
+        },
+        || quads(volume, scan, &dv),
+    );
     let mut merged = vec![false; scan.active.len()];
     for (v, t) in map.vertex_target.iter().enumerate() {
         let a = dv.vertex_cube[v] as usize;
@@ -572,7 +579,6 @@ fn sharp(
         .iter()
         .map(|&p| grid.grid_to_world(p))
         .collect();
-    let full_quads = quads(volume, scan, &dv);
     let mut triangles = collapse_quads(&full_quads, &vertex_map, &positions, !face_positive);
     stages.done("quadrilaterals", 0.85)?;
     if shrec {
