@@ -595,6 +595,11 @@ fn sharp(
             !face_positive,
             (stages.stats.removed_pockets == 0).then_some(&topology),
         );
+        // Whether the mesh is manifold and, after this, changed by flips
+        // only (which keep every edge at two triangles and every vertex at
+        // one fan: the new edge must not exist yet), so that the pocket
+        // removal at the end has nothing to do.
+        let mut only_flipped = topology.is_manifold() && stages.stats.healed_pinches == 0;
         drop(topology);
         if let Some(r) = reattach_lost_corners(
             grid,
@@ -613,6 +618,7 @@ fn sharp(
             triangles = r.triangles;
             stages.stats.removed_fins = r.removed_fins;
             stages.stats.lost_corners = r.corners;
+            only_flipped = false;
         }
         stages.done("pinches and lost corners", 0.88)?;
         stages.stats.flipped_edges = flip_bad_edges(&mut triangles, &positions, &params.flip);
@@ -662,7 +668,14 @@ fn sharp(
         }
         stages.done("corners and folds", 0.96)?;
         let n = collapse_needles(&mut triangles, &mut positions, &kinds, &params.needles);
-        stages.stats.removed_pockets += remove_pockets(&mut triangles, &positions);
+        only_flipped &= n == 0
+            && stages.stats.crease_collapses == 0
+            && stages.stats.snapped_corners == 0
+            && stages.stats.placed_corners == 0
+            && stages.stats.unfolded_vertices == 0;
+        if !only_flipped {
+            stages.stats.removed_pockets += remove_pockets(&mut triangles, &positions);
+        }
         if n > 0 || stages.stats.snapped_corners > 0 || stages.stats.placed_corners > 0 {
             unit_positions = positions.iter().map(|&p| grid.world_to_grid(p)).collect();
         }

@@ -399,4 +399,44 @@ mod tests {
             assert!(flips > 50, "seed {seed}: only {flips} flips");
         }
     }
+
+    /// Flips keep a closed manifold mesh closed and manifold (every edge
+    /// on two triangles, one each way, every vertex one fan), which lets the
+    /// extraction skip its last pocket removal when only flips changed the
+    /// mesh: the new edge of a flip never exists yet, so no edge gets a third
+    /// triangle and no vertex a second fan.
+    #[test]
+    fn flips_keep_a_closed_mesh_manifold() {
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut flipped = 0;
+        for round in 0..4 {
+            let (mut pos, kinds, mut tris) = crate::test_meshes::grid_cube(8, || unit() < 0.5);
+            // Drag face vertices around so that slivers and folds appear.
+            let reach = [0.02, 0.05, 0.1, 0.2][round];
+            for (p, k) in pos.iter_mut().zip(&kinds) {
+                if *k == crate::mesh::FeatureKind::Smooth {
+                    for x in p.iter_mut() {
+                        *x += reach * (2.0 * unit() - 1.0);
+                    }
+                }
+            }
+            assert!(crate::pockets::Topology::new(&tris).is_manifold());
+            flipped += flip_bad_edges(&mut tris, &pos, &FlipParams::default());
+            assert!(
+                crate::pockets::Topology::new(&tris).is_manifold(),
+                "round {round}"
+            );
+            assert!(
+                crate::test_meshes::closed_and_oriented(&tris),
+                "round {round}"
+            );
+        }
+        assert!(flipped > 10, "only {flipped} flips: the test needs more");
+    }
 }

@@ -95,6 +95,12 @@ impl Topology {
             .collect()
     }
 
+    /// True when every edge has two triangles and no vertex is singular:
+    /// [`remove_pockets`] then has nothing to remove.
+    pub fn is_manifold(&self) -> bool {
+        self.singular.is_empty() && self.edges.chunk_by(|x, y| x.0 == y.0).all(|r| r.len() == 2)
+    }
+
     /// The singular vertices, sorted.
     pub fn singular_vertices(&self) -> Vec<u32> {
         let mut v: Vec<u32> = self.singular.iter().copied().collect();
