@@ -181,18 +181,11 @@ fn defective_at_start(
     (0..triangles.len() as u32)
         .into_par_iter()
         .filter(|&t| {
-            let tri = triangles[t as usize];
-            let n = normals[t as usize];
-            let folded = (0..3).any(|k| {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                star(b).iter().any(|&u| {
-                    let other = triangles[u as usize];
-                    u != t
-                        && (0..3).any(|j| other[j] == b && other[(j + 1) % 3] == a)
-                        && cos_between(n, normals[u as usize]).is_some_and(|c| c < cos_fold)
-                })
-            });
-            folded || is_across(n, tri, across.lines, across.cos)
+            let (tri, n) = (triangles[t as usize], normals[t as usize]);
+            let corners = |u: u32| triangles[u as usize];
+            let normal_of = |u: u32| normals[u as usize];
+            turned_neighbour(t, tri, n, star, corners, normal_of, cos_fold)
+                || is_across(n, tri, across.lines, across.cos)
         })
         .collect()
 }
@@ -204,14 +197,33 @@ fn is_folded(m: &Collapser, t: u32, cos_fold: f64) -> bool {
     if tri == GONE {
         return false;
     }
-    let n = m.normal(tri);
+    let star = |v: u32| &m.around[v as usize][..];
+    let corners = |u: u32| m.triangles[u as usize];
+    let normal_of = |u: u32| m.normal(m.triangles[u as usize]);
+    turned_neighbour(t, tri, m.normal(tri), star, corners, normal_of, cos_fold)
+}
+
+/// The test of [`is_folded`] for triangle `t` (corners `tri`, normal `n`),
+/// given the triangles around each vertex and each triangle's corners and
+/// normal (asked for only once the corners hold the edge): some triangle
+/// holding an edge of `t` the other way round has a normal whose cosine
+/// with `n` is under `cos_fold`.
+fn turned_neighbour<'s>(
+    t: u32,
+    tri: [u32; 3],
+    n: [f64; 3],
+    star: impl Fn(u32) -> &'s [u32],
+    corners: impl Fn(u32) -> [u32; 3],
+    normal_of: impl Fn(u32) -> [f64; 3],
+    cos_fold: f64,
+) -> bool {
     (0..3).any(|k| {
         let (a, b) = (tri[k], tri[(k + 1) % 3]);
-        m.around[b as usize].iter().any(|&u| {
-            let other = m.triangles[u as usize];
+        star(b).iter().any(|&u| {
+            let other = corners(u);
             u != t
                 && (0..3).any(|j| other[j] == b && other[(j + 1) % 3] == a)
-                && cos_between(n, m.normal(other)).is_some_and(|c| c < cos_fold)
+                && cos_between(n, normal_of(u)).is_some_and(|c| c < cos_fold)
         })
     })
 }
