@@ -940,13 +940,7 @@ mod tests {
     fn repairs_keep_a_damaged_mesh_closed_and_oriented() {
         use crate::corner_snap::snap_truncated_corners;
         use crate::test_meshes::{closed_and_oriented, grid_cube};
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::test_meshes::uniform(0x2545_f491_4f6c_dd1du64);
         let out_of_place = |pos: &[V], kinds: &[FeatureKind], tris: &[[u32; 3]]| {
             let m = Collapser {
                 triangles: tris.to_vec(),

@@ -351,13 +351,7 @@ mod split_tests {
     /// over [-1, 1] and for pairs within a few last bits of each other.
     #[test]
     fn smallest_angle_comparison_agrees_with_acos() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut unit = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_meshes::uniform(0x9e37_79b9_7f4a_7c15u64);
         for i in 0..20000 {
             let a = [2.0 * unit() - 1.0, 2.0 * unit() - 1.0];
             let b = if i % 2 == 0 {

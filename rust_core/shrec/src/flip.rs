@@ -407,13 +407,7 @@ mod tests {
     /// triangle and no vertex a second fan.
     #[test]
     fn flips_keep_a_closed_mesh_manifold() {
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut unit = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_meshes::uniform(0x853c_49e6_748f_ea9bu64);
         let mut flipped = 0;
         for round in 0..4 {
             let (mut pos, kinds, mut tris) = crate::test_meshes::grid_cube(8, || unit() < 0.5);

@@ -1,4 +1,5 @@
-//! Small closed meshes for the tests of the mesh repairs.
+//! Small closed meshes, and a random number source, for the tests of the
+//! mesh repairs and their geometric tests.
 
 use crate::mesh::FeatureKind;
 use crate::vec3::{cross, dot, sub, V3 as V};
@@ -141,4 +142,15 @@ pub fn closed_and_oriented(tris: &[[u32; 3]]) -> bool {
     directed
         .iter()
         .all(|(&(a, b), &n)| n == 1 && directed.get(&(b, a)) == Some(&1))
+}
+
+/// Uniform numbers in [0, 1) from a xorshift64 generator started at `seed`
+/// (non-zero): deterministic test inputs without a dependency.
+pub fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
 }

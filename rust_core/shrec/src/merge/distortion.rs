@@ -243,13 +243,7 @@ mod tests {
     /// limits outside it.
     #[test]
     fn angle_limit_compares_as_the_computed_angle() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut unit = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_meshes::uniform(0x2545_f491_4f6c_dd1du64);
         for limit in [
             0.0,
             1e-3,
