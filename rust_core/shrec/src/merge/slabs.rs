@@ -197,18 +197,8 @@ pub(super) fn merge_in_slabs(
             first: bounds[k] - halo,
             end: bounds[k + 1] + halo,
         };
-        let _t = std::time::Instant::now();
         let mut m = Merger::new_in_layers(*input, params, Some(layers), Some(&hood));
-        let _t1 = _t.elapsed().as_secs_f64();
         m.run(params);
-        if std::env::var_os("SHREC_T").is_some() {
-            eprintln!(
-                "slab {k} halo {halo} {:?} setup {:.4} total {:.4}",
-                (layers.first, layers.end),
-                _t1,
-                _t.elapsed().as_secs_f64()
-            );
-        }
         let target = m.into_target();
         SlabMap {
             first: layers.first,
