@@ -9,6 +9,7 @@
 
 use super::state::{Coords, Merger, Step, EDGE_OFFSETS, FACET_OFFSETS, NEIGHBOUR_CLASSES};
 use crate::vec3::distance_to_line;
+use std::sync::OnceLock;
 
 /// Selected cubes farther apart than this cannot both have a cube whose
 /// facets lie on the boundaries of their 3x3x3 regions.
@@ -132,38 +133,40 @@ impl Merger<'_> {
     }
 
     /// Per selected cube (in visiting order), the active cubes the
-    /// near-line step tries, in the order it tries them: those of the outer
-    /// shell of its 5x5x5 region, for a 1D cube only, leaving out the cubes
-    /// of one vertex whose centroid lies beyond `reach` of the line (which
-    /// no unit of theirs can then come within). Depends only on the
-    /// selection, so it is computed once and kept.
+    /// near-line step tries, in the order it tries them (see
+    /// [`Self::near_line_cubes_of`]). Depends only on the selection, so it
+    /// is computed once and kept.
     fn near_line_cubes(&mut self, reach: f64) -> Vec<Vec<u32>> {
         if let Some((r, cubes)) = self.near_line.take() {
             if r.to_bits() == reach.to_bits() {
                 return cubes;
             }
         }
-        let offsets = r5_offsets();
-        self.selected_in_order()
-            .into_iter()
-            .map(|c| {
-                let iv = self.input.isov[c as usize];
-                let Some(line) = iv.sharp_line.filter(|_| !self.is_zero_d(c)) else {
-                    return Vec::new();
-                };
-                offsets
-                    .iter()
-                    .filter(|d| d.iter().any(|x| x.abs() == 2))
-                    .filter_map(|d| self.neighbour(c, *d))
-                    .filter(|&a| {
-                        self.num_vertices(a) > 1
-                            || distance_to_line(
-                                self.input.isov[a as usize].centroid,
-                                iv.location,
-                                line.dir,
-                            ) <= reach
-                    })
-                    .collect()
+        let shared = self
+            .lists
+            .filter(|l| l.reach.to_bits() == reach.to_bits())
+            .map(|l| (l, &l.near_line));
+        self.per_selected(shared, |m, c| m.near_line_cubes_of(c, reach))
+    }
+
+    /// The active cubes of the outer shell of the 5x5x5 region of a 1D
+    /// selected cube `c` (none for a 0D one), leaving out the cubes of one
+    /// vertex whose centroid lies beyond `reach` of the line (which no unit
+    /// of theirs can then come within).
+    fn near_line_cubes_of(&self, c: u32, reach: f64) -> Vec<u32> {
+        let iv = self.input.isov[c as usize];
+        let Some(line) = iv.sharp_line.filter(|_| !self.is_zero_d(c)) else {
+            return Vec::new();
+        };
+        let pc = self.coords(c);
+        r5_offsets()
+            .iter()
+            .filter(|d| d.iter().any(|x| x.abs() == 2))
+            .filter_map(|&d| self.cube_at(add(pc, d)))
+            .filter(|&a| {
+                self.num_vertices(a) > 1
+                    || distance_to_line(self.input.isov[a as usize].centroid, iv.location, line.dir)
+                        <= reach
             })
             .collect()
     }
@@ -175,45 +178,73 @@ impl Merger<'_> {
         if let Some(cells) = self.boundary.take() {
             return cells;
         }
+        let shared = self.lists.map(|l| (l, &l.boundary));
+        self.per_selected(shared, Self::boundary_cells_of)
+    }
+
+    /// The active cubes of the 5x5x5 region of selected cube `c` lying on
+    /// the boundary of its 3x3x3 region and on another's.
+    fn boundary_cells_of(&self, c: u32) -> Vec<BoundaryCell> {
+        let pc = self.coords(c);
+        let near = self.near_others(c);
+        let mut list = Vec::new();
+        if near.is_empty() {
+            return list;
+        }
+        // `c`'s own facet masks do not depend on the other region, so each
+        // is found once, not once per other selected cube.
+        let mut regions: Vec<Coords> = Vec::new();
+        for &d in r5_offsets() {
+            let p = add(pc, d);
+            let own = boundary_facets(p, pc);
+            if own == 0 {
+                continue;
+            }
+            regions.clear();
+            regions.extend(
+                near.iter()
+                    .copied()
+                    .filter(|&q| two_boundaries(own, boundary_facets(p, q))),
+            );
+            if regions.is_empty() {
+                continue;
+            }
+            if let Some(cube) = self.cube_at(p) {
+                let mut partners = 0;
+                for (i, &d2) in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS).enumerate() {
+                    let pb = add(p, d2);
+                    let own = boundary_facets(pb, pc);
+                    if own != 0
+                        && regions
+                            .iter()
+                            .any(|&q| two_boundaries(own, boundary_facets(pb, q)))
+                    {
+                        partners |= 1 << i;
+                    }
+                }
+                list.push(BoundaryCell { cube, partners });
+            }
+        }
+        list
+    }
+
+    /// `list_of` for each selected cube taking turns, in visiting order, in
+    /// parallel (it reads the selection only, never the map). With `shared`,
+    /// each cube's list is taken from the table the slabs share, or found
+    /// there first: a cube in the halos of two slabs is looked at once.
+    fn per_selected<T: Clone + Send + Sync>(
+        &self,
+        shared: Option<(&SelectionLists, &Vec<OnceLock<T>>)>,
+        list_of: impl Fn(&Self, u32) -> T + Sync,
+    ) -> Vec<T> {
         use rayon::prelude::*;
-        let offsets = r5_offsets();
-        // Read-only over the selection: one task per selected cube, collected
-        // in visiting order.
-        let this = &*self;
-        this.selected_in_order()
+        self.selected_in_order()
             .into_par_iter()
-            .map(|c| {
-                let pc = this.coords(c);
-                let near = this.near_others(c);
-                let mut list = Vec::new();
-                if near.is_empty() {
-                    return list;
-                }
-                for &d in &offsets {
-                    let p = add(pc, d);
-                    if boundary_facets(p, pc) == 0 {
-                        continue;
-                    }
-                    let regions: Vec<Coords> = near
-                        .iter()
-                        .copied()
-                        .filter(|&q| on_two_boundaries(p, pc, q))
-                        .collect();
-                    if regions.is_empty() {
-                        continue;
-                    }
-                    if let Some(cube) = this.cube_at(p) {
-                        let mut partners = 0;
-                        for (i, &d2) in FACET_OFFSETS.iter().chain(&EDGE_OFFSETS).enumerate() {
-                            let pb = add(p, d2);
-                            if regions.iter().any(|&q| on_two_boundaries(pb, pc, q)) {
-                                partners |= 1 << i;
-                            }
-                        }
-                        list.push(BoundaryCell { cube, partners });
-                    }
-                }
-                list
+            .map(|c| match shared {
+                Some((lists, table)) => table[lists.row[c as usize] as usize]
+                    .get_or_init(|| list_of(self, c))
+                    .clone(),
+                None => list_of(self, c),
             })
             .collect()
     }
@@ -226,6 +257,41 @@ impl Merger<'_> {
             .filter(|&s| s != c)
             .map(|s| self.coords(s))
             .collect()
+    }
+}
+
+/// The lists of extended merging that depend only on the selection, for
+/// every selected cube of the grid, filled as the slabs of the grid first
+/// ask for them: a cube in the halo of one slab and in another slab's own
+/// layers gets its lists found once.
+#[derive(Debug)]
+pub(super) struct SelectionLists {
+    /// Per active cube: its row in the tables, or `u32::MAX`.
+    row: Vec<u32>,
+    boundary: Vec<OnceLock<Vec<BoundaryCell>>>,
+    /// The reach the near-line lists are for.
+    reach: f64,
+    near_line: Vec<OnceLock<Vec<u32>>>,
+}
+
+impl SelectionLists {
+    /// Empty tables for the selected cubes of `selection` (of `active`
+    /// cubes), near-line lists for `reach`.
+    pub fn new(selection: &crate::features::Selection, reach: f64) -> Self {
+        let mut row = vec![u32::MAX; selection.state.len()];
+        let mut rows = 0;
+        for (a, s) in selection.state.iter().enumerate() {
+            if *s == crate::features::CubeState::Selected {
+                row[a] = rows;
+                rows += 1;
+            }
+        }
+        Self {
+            row,
+            boundary: (0..rows).map(|_| OnceLock::new()).collect(),
+            reach,
+            near_line: (0..rows).map(|_| OnceLock::new()).collect(),
+        }
     }
 }
 
@@ -246,24 +312,27 @@ fn add(p: Coords, d: Coords) -> Coords {
 
 /// Offsets of the 124 cubes of the 5x5x5 region other than its centre, by
 /// increasing cube distance, then number of non-zero coordinates, then z, y, x.
-fn r5_offsets() -> Vec<Coords> {
-    let mut out = Vec::with_capacity(124);
-    for z in -2..=2i64 {
-        for y in -2..=2i64 {
-            for x in -2..=2i64 {
-                if [x, y, z] != [0, 0, 0] {
-                    out.push([x, y, z]);
+fn r5_offsets() -> &'static [Coords] {
+    static OFFSETS: OnceLock<Vec<Coords>> = OnceLock::new();
+    OFFSETS.get_or_init(|| {
+        let mut out = Vec::with_capacity(124);
+        for z in -2..=2i64 {
+            for y in -2..=2i64 {
+                for x in -2..=2i64 {
+                    if [x, y, z] != [0, 0, 0] {
+                        out.push([x, y, z]);
+                    }
                 }
             }
         }
-    }
-    let key = |d: &Coords| {
-        let dist = d.iter().map(|x| x.abs()).max().unwrap_or(0);
-        let nonzero = d.iter().filter(|&&x| x != 0).count();
-        (dist, nonzero)
-    };
-    out.sort_by_key(key);
-    out
+        let key = |d: &Coords| {
+            let dist = d.iter().map(|x| x.abs()).max().unwrap_or(0);
+            let nonzero = d.iter().filter(|&&x| x != 0).count();
+            (dist, nonzero)
+        };
+        out.sort_by_key(key);
+        out
+    })
 }
 
 /// Facets (bit `2 axis + side`) of the cube at `p` that lie on the boundary
@@ -316,9 +385,10 @@ const fn offset_facets(d: Coords) -> u8 {
     mask
 }
 
-/// True when one facet of the cube at `p` lies on the boundary of the region
-/// around `s1` and a different facet on the boundary of the region around `s2`.
-pub(super) fn on_two_boundaries(p: Coords, s1: Coords, s2: Coords) -> bool {
-    let (m1, m2) = (boundary_facets(p, s1), boundary_facets(p, s2));
+/// True when one facet of a cube lies on the boundary of one region and a
+/// different facet on the boundary of another, from the cube's
+/// [`boundary_facets`] for the two regions.
+#[inline]
+pub(super) fn two_boundaries(m1: u8, m2: u8) -> bool {
     m1 != 0 && m2 != 0 && (m1 | m2).count_ones() >= 2
 }

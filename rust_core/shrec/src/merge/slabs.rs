@@ -21,6 +21,7 @@
 //! the grid and the selection, never on the number of threads, so the map
 //! is the same however many threads run.
 
+use super::extended::SelectionLists;
 use super::state::{Layers, Merger, Neighbourhoods};
 use super::{MergeInput, MergeParams};
 use crate::features::CubeState;
@@ -191,6 +192,7 @@ pub(super) fn merge_in_slabs(
         (0..input.scan.active.len() as u32)
             .filter(|&a| input.selection.state[a as usize] == CubeState::Selected),
     );
+    let lists = SelectionLists::new(input.selection, params.near_line_reach);
     let run = |k: usize, halo: i64| {
         let layers = Layers {
             axis,
@@ -198,6 +200,7 @@ pub(super) fn merge_in_slabs(
             end: bounds[k + 1] + halo,
         };
         let mut m = Merger::new_in_layers(*input, params, Some(layers), Some(&hood));
+        m.lists = Some(&lists);
         m.run(params);
         let target = m.into_target();
         SlabMap {

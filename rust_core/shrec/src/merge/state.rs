@@ -335,7 +335,9 @@ pub(super) struct Merger<'a> {
     /// Vertices mapped tentatively while a pair or triple is tested.
     tentative: Vec<Vert>,
     /// Selected cubes by bucket of [`BUCKET`]^3 cubes.
-    buckets: FxMap<Coords, Vec<u32>>,
+    /// (With each cube's coordinates: the searches compare them, and
+    /// finding them from the cube's index takes divisions.)
+    buckets: FxMap<Coords, Vec<(u32, Coords)>>,
     /// Selected 0D feature cubes, in selection order.
     pub zero_d: Vec<u32>,
     /// The other selected cubes (1D), in selection order.
@@ -375,6 +377,9 @@ pub(super) struct Merger<'a> {
     /// vertices the settle pass visits; the whole grid when `None` (see
     /// [`super::slabs`]).
     pub layers: Option<Layers>,
+    /// The extended-merging lists of the whole grid's selected cubes, when
+    /// a run over the whole grid found them first.
+    pub lists: Option<&'a super::extended::SelectionLists>,
 }
 
 impl<'a> Merger<'a> {
@@ -458,6 +463,7 @@ impl<'a> Merger<'a> {
                 None => std::borrow::Cow::Owned(Neighbourhoods::default()),
             },
             layers,
+            lists: None,
         };
         let is_selected = |a: usize| input.selection.state[a] == CubeState::Selected;
         let listed = input.selection.order.iter().map(|&c| c as usize);
@@ -474,7 +480,7 @@ impl<'a> Merger<'a> {
                 m.buckets
                     .entry(p.map(|x| x.div_euclid(BUCKET)))
                     .or_default()
-                    .push(c as u32);
+                    .push((c as u32, p));
                 if !m.in_layers(c as u32) {
                     continue;
                 }
@@ -885,8 +891,7 @@ impl<'a> Merger<'a> {
             for by in lo[1]..=hi[1] {
                 for bx in lo[0]..=hi[0] {
                     if let Some(list) = self.buckets.get(&[bx, by, bz]) {
-                        for &s in list {
-                            let q = self.coords(s);
+                        for &(s, q) in list {
                             if (0..3).all(|t| (q[t] - p[t]).abs() <= radius) {
                                 out.push(s);
                             }

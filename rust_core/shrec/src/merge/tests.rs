@@ -7,7 +7,7 @@
 
 use super::checks::{lies_between, Reject};
 use super::distortion::{normal_ok, orientation_ok, small_angle_ok};
-use super::extended::{boundary_facets, on_two_boundaries};
+use super::extended::{boundary_facets, two_boundaries};
 use super::state::Merger;
 use super::*;
 use crate::features::{CubeState, IsoVertex, Selection};
@@ -682,6 +682,8 @@ fn boundary_facets_of_the_3x3x3_region() {
     assert_eq!(boundary_facets(s, s), 0);
     assert_eq!(boundary_facets([12, 12, 10], s), 0);
     // Between two regions four apart along x: facets 0 and 1.
+    let on_two_boundaries =
+        |p, s1, s2| two_boundaries(boundary_facets(p, s1), boundary_facets(p, s2));
     assert!(on_two_boundaries([12, 10, 10], [10, 10, 10], [14, 10, 10]));
     // A single shared facet is not enough.
     assert!(!on_two_boundaries([12, 10, 10], [10, 10, 10], [10, 10, 10]));
