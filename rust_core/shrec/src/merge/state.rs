@@ -247,14 +247,17 @@ impl Neighbourhoods {
         let (grid, scan) = (input.grid, input.scan);
         let d = grid.cube_dims().map(|x| x as i64);
         let coords = |a: usize| grid.cube_coords(scan.active[a]).map(|x| x as i64);
-        // The active cubes with x in `x - r ..= x + r` of the row (y, z).
+        // The active cubes with x in `x - r ..= x + r` of the row (y, z), and
+        // the cube index x would have there: the cubes of one row differ by
+        // their x alone, so their offsets need no division.
         let in_row = |x: i64, y: i64, z: i64, r: i64| {
             let (x0, x1) = ((x - r).max(0), (x + r).min(d[0] - 1));
             if y < 0 || y >= d[1] || z < 0 || z >= d[2] || x0 > x1 {
-                return 0..0;
+                return (0..0, 0);
             }
             let first = grid.cube_index(x0 as usize, y as usize, z as usize);
-            scan.active_in_run(first, (x1 - x0 + 1) as usize)
+            let at_x = first as i64 + (x - x0);
+            (scan.active_in_run(first, (x1 - x0 + 1) as usize), at_x)
         };
         let r = CACHED_RADIUS;
         let mut row = vec![NONE; scan.active.len()];
@@ -263,7 +266,7 @@ impl Neighbourhoods {
             let p = coords(c as usize);
             for dz in -r..=r {
                 for dy in -r..=r {
-                    for a in in_row(p[0], p[1] + dy, p[2] + dz, r) {
+                    for a in in_row(p[0], p[1] + dy, p[2] + dz, r).0 {
                         if row[a] == NONE {
                             row[a] = rows.len() as u32;
                             rows.push(a);
@@ -280,8 +283,9 @@ impl Neighbourhoods {
                 let mut cubes = [NONE; 27];
                 for dz in -1..=1 {
                     for dy in -1..=1 {
-                        for b in in_row(p[0], p[1] + dy, p[2] + dz, 1) {
-                            let dx = coords(b)[0] - p[0];
+                        let (run, at_x) = in_row(p[0], p[1] + dy, p[2] + dz, 1);
+                        for b in run {
+                            let dx = scan.active[b] as i64 - at_x;
                             cubes[nbhd_index([dx, dy, dz])] = b as u32;
                         }
                     }
