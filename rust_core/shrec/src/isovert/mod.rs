@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 
 pub mod corners;
 pub mod dc;
+mod eigen3;
 mod face_point;
 pub mod linf;
 pub mod locate;

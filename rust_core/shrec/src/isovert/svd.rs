@@ -4,8 +4,8 @@
 //! The planes give M p = b (one row g_v per plane); A = M^T M and
 //! b' = M^T b. A is symmetric positive semi-definite, so its singular value
 //! decomposition is its eigendecomposition: U = V = the eigenvectors and
-//! sigma_i = the eigenvalues. We compute it with nalgebra's symmetric
-//! eigensolver on A itself rather than with `Matrix3::svd`, whose 3 x 3 path
+//! sigma_i = the eigenvalues. We compute it in closed form on A itself
+//! ([`super::eigen3`]) rather than with `Matrix3::svd`, whose 3 x 3 path
 //! goes through the eigendecomposition of A^T A = A^2 and would square the
 //! condition number once more (section 6.1 already notes that A squares the
 //! condition number of M).
@@ -13,6 +13,7 @@
 //! The system is set up relative to a local origin (the cube centre) so that
 //! the right-hand side stays small wherever the cube sits in the grid.
 
+use super::eigen3::symmetric_eigen3;
 use crate::gradient::GradientPlane;
 use nalgebra::{Matrix3, Vector3};
 
@@ -20,12 +21,6 @@ use nalgebra::{Matrix3, Vector3};
 /// normalizing; [`crate::volume::Gradients::get`] already drops world
 /// gradients of magnitude <= 0.001, this only guards the division.
 const MIN_NORMALIZABLE_GRADIENT: f64 = 1e-12;
-
-/// Convergence tolerance and iteration cap of the eigensolver. A 3 x 3
-/// symmetric matrix converges in a handful of sweeps; the cap only stops
-/// non-finite input from looping.
-const EIGEN_TOLERANCE: f64 = f64::EPSILON;
-const EIGEN_MAX_ITERATIONS: usize = 1000;
 
 /// The truncated SVD of A for one cube.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,16 +73,16 @@ impl PlaneSvd {
         if !(a.iter().all(|x| x.is_finite()) && b.iter().all(|x| x.is_finite())) {
             return None;
         }
-        let eigen = a.try_symmetric_eigen(EIGEN_TOLERANCE, EIGEN_MAX_ITERATIONS)?;
+        let (values, vectors) = symmetric_eigen3(&a)?;
         let mut order = [0usize, 1, 2];
-        order.sort_by(|&i, &j| eigen.eigenvalues[j].total_cmp(&eigen.eigenvalues[i]));
+        order.sort_by(|&i, &j| values[j].total_cmp(&values[i]));
         // Rounding can leave tiny negative eigenvalues of a PSD matrix.
-        let sigma = order.map(|i| eigen.eigenvalues[i].max(0.0));
+        let sigma = order.map(|i| values[i].max(0.0));
         // (max above also maps NaN to zero.)
         if sigma[0] <= 0.0 {
             return None;
         }
-        let v = Matrix3::from_columns(&order.map(|i| eigen.eigenvectors.column(i).into_owned()));
+        let v = Matrix3::from_columns(&order.map(|i| vectors.column(i).into_owned()));
         let num_large = 1 + sigma[1..]
             .iter()
             .filter(|&&s| s / sigma[0] > threshold)
