@@ -178,6 +178,8 @@ mod tests {
             flipped: vec![false; 3],
             first_vertex: vec![0, 1, 2],
             vertex_cube: vec![0, 1, 2],
+            // (Not read: no table entry is looked up here.)
+            table_index: vec![0; 3],
         };
         let vertex = |location: [f64; 3], surface_point: [f64; 3]| IsoVertex {
             location,

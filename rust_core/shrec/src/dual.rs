@@ -26,6 +26,11 @@ pub struct DualVertices {
     pub first_vertex: Vec<u32>,
     /// Per isosurface vertex: index of its cube in the active list.
     pub vertex_cube: Vec<u32>,
+    /// Per active cube: the index of its table entry (its configuration,
+    /// complemented when flipped). Merging and the repairs look entries up
+    /// for cubes all over the grid; this list of the active cubes stays in
+    /// cache where the configuration bytes of the whole grid do not.
+    pub table_index: Vec<u8>,
 }
 
 impl DualVertices {
@@ -40,24 +45,31 @@ impl DualVertices {
         } else {
             vec![false; scan.active.len()]
         };
+        let table_index: Vec<u8> = scan
+            .active
+            .iter()
+            .zip(&flipped)
+            .map(|(&cube, &f)| table_index_of(scan.config(cube), f))
+            .collect();
         let mut first_vertex = Vec::with_capacity(scan.active.len());
         let mut count = 0usize;
-        for (a, &cube) in scan.active.iter().enumerate() {
+        for &t in &table_index {
             first_vertex.push(count as u32);
-            count += entry_for(scan.config(cube), flipped[a]).num_vertices();
+            count += table()[t as usize].num_vertices();
             if count > u32::MAX as usize {
                 return Err(Error::TooManyVertices { count });
             }
         }
         let mut vertex_cube = Vec::with_capacity(count);
-        for (a, &cube) in scan.active.iter().enumerate() {
-            let n = entry_for(scan.config(cube), flipped[a]).num_vertices();
+        for (a, &t) in table_index.iter().enumerate() {
+            let n = table()[t as usize].num_vertices();
             vertex_cube.extend(std::iter::repeat_n(a as u32, n));
         }
         Ok(Self {
             flipped,
             first_vertex,
             vertex_cube,
+            table_index,
         })
     }
 
@@ -76,14 +88,14 @@ impl DualVertices {
 
     /// Table entry in effect for active cube `a`.
     #[inline]
-    pub fn entry(&self, scan: &CubeScan, a: usize) -> &'static ConfigEntry {
-        entry_for(scan.config(scan.active[a]), self.flipped[a])
+    pub fn entry(&self, a: usize) -> &'static ConfigEntry {
+        &table()[self.table_index[a] as usize]
     }
 
     /// The isosurface vertex of active cube `a` that edge `e` belongs to.
     #[inline]
-    pub fn vertex(&self, scan: &CubeScan, a: usize, e: usize) -> Option<u32> {
-        self.entry(scan, a)
+    pub fn vertex(&self, a: usize, e: usize) -> Option<u32> {
+        self.entry(a)
             .edge_vertex(e)
             .map(|v| self.first_vertex[a] + v as u32)
     }
@@ -99,7 +111,7 @@ impl DualVertices {
             .map(|v| {
                 let a = self.vertex_cube[v] as usize;
                 let slot = v - self.first_vertex[a] as usize;
-                let entry = self.entry(scan, a);
+                let entry = self.entry(a);
                 let cube = scan.active[a];
                 let mut sum = [0.0f64; 4];
                 for e in 0..12 {
@@ -118,9 +130,14 @@ impl DualVertices {
     }
 }
 
+/// The table entry a cube of configuration `config` uses.
 #[inline]
-fn entry_for(config: u8, flipped: bool) -> &'static ConfigEntry {
-    &table()[if flipped { !config } else { config } as usize]
+fn table_index_of(config: u8, flipped: bool) -> u8 {
+    if flipped {
+        !config
+    } else {
+        config
+    }
 }
 
 /// Grid vertex ids of the two ends of local edge `e` of `cube`.
@@ -204,10 +221,7 @@ pub fn quads(volume: &Volume, scan: &CubeScan, dv: &DualVertices) -> Vec<[u32; 4
                     let ncube = grid.cube_index(n[0], n[1], n[2]);
                     let corner = (db << b) | (dc << cc);
                     let e = edge_id(axis, corner);
-                    match scan
-                        .active_index(ncube)
-                        .and_then(|na| dv.vertex(scan, na, e))
-                    {
+                    match scan.active_index(ncube).and_then(|na| dv.vertex(na, e)) {
                         Some(v) => q[slot] = v,
                         None => complete = false,
                     }

@@ -291,7 +291,7 @@ fn check_dc_on_box(spacing: [f64; 3], origin: [f64; 3], field: BoxField) {
     let (mut corner_checks, mut edge_checks) = (0, 0);
     for (a, &cube) in scan.active.iter().enumerate() {
         assert_eq!(
-            dv.entry(&scan, a).num_vertices(),
+            dv.entry(a).num_vertices(),
             1,
             "a box needs one vertex per cube"
         );

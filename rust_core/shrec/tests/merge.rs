@@ -75,7 +75,7 @@ fn pipeline(case: &BoxCase) -> Pipeline {
     let centroids = dual.centroids(&case.volume, &scan, 0.0);
     let mut isov = Vec::with_capacity(scan.active.len());
     for (a, &cube) in scan.active.iter().enumerate() {
-        assert_eq!(dual.entry(&scan, a).num_vertices(), 1);
+        assert_eq!(dual.entry(a).num_vertices(), 1);
         let c = grid.cube_coords(cube);
         let mut location = centroids[dual.first_vertex[a] as usize];
         let mut planes = 0;

@@ -43,7 +43,7 @@ pub fn dual_contouring_positions(
                 (selector, Vec::new(), Scratch::default())
             },
             |(selector, planes, scratch), a| {
-                if dual_vertices.entry(scan, a).num_vertices() != 1 {
+                if dual_vertices.entry(a).num_vertices() != 1 {
                     return None;
                 }
                 let cube = scan.active[a];

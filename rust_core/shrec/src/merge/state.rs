@@ -762,7 +762,7 @@ impl<'a> Merger<'a> {
 
     #[inline]
     pub fn entry(&self, a: u32) -> &'static ConfigEntry {
-        self.input.dual.entry(self.input.scan, a as usize)
+        self.input.dual.entry(a as usize)
     }
 
     pub fn num_vertices(&self, a: u32) -> usize {
@@ -774,7 +774,7 @@ impl<'a> Merger<'a> {
     pub fn vertex(&self, a: u32, e: usize) -> u32 {
         self.input
             .dual
-            .vertex(self.input.scan, a as usize, e)
+            .vertex(a as usize, e)
             .expect("an active edge belongs to an isosurface vertex")
     }
 

@@ -65,7 +65,7 @@ impl Fixture {
         let isov = (0..scan.active.len())
             .map(|a| {
                 let first = dual.first_vertex[a] as usize;
-                let n = dual.entry(&scan, a).num_vertices();
+                let n = dual.entry(a).num_vertices();
                 let mut m = [0.0; 3];
                 for p in &positions[first..first + n] {
                     for t in 0..3 {
@@ -389,8 +389,8 @@ fn ambiguous_pair() -> (Fixture, u32, u32, u32) {
     let mut fx = Fixture::new(spikes([5; 3], &[[2, 1, 1], [2, 2, 2]]), 0.0);
     let (a, b) = (fx.at([1, 1, 1]), fx.at([2, 1, 1]));
     assert!(fx.dual.flipped[a as usize] && fx.dual.flipped[b as usize]);
-    assert_eq!(fx.dual.entry(&fx.scan, a as usize).num_vertices(), 2);
-    assert_eq!(fx.dual.entry(&fx.scan, b as usize).num_vertices(), 2);
+    assert_eq!(fx.dual.entry(a as usize).num_vertices(), 2);
+    assert_eq!(fx.dual.entry(b as usize).num_vertices(), 2);
     let c = fx.select([1, 0, 0], FeatureKind::Corner, [2.0, 1.0, 1.0]);
     (fx, a, b, c)
 }
@@ -513,7 +513,7 @@ fn ambiguous_triple() -> (Fixture, [u32; 3], u32) {
     let mut fx = Fixture::new(spikes([6; 3], &positive), 0.0);
     let xyz = [fx.at([1, 1, 1]), fx.at([2, 1, 1]), fx.at([1, 2, 1])];
     for &g in &xyz {
-        assert_eq!(fx.dual.entry(&fx.scan, g as usize).num_vertices(), 2);
+        assert_eq!(fx.dual.entry(g as usize).num_vertices(), 2);
     }
     let w = fx.at([2, 2, 1]);
     let loc = fx.isov[w as usize].location;
@@ -808,7 +808,7 @@ fn select_every_fifth(fx: &mut Fixture) {
 fn invariants_hold_on_noise() {
     for seed in 1..4u64 {
         let mut fx = Fixture::new(noise(seed, 12), 0.5);
-        assert!((0..fx.scan.active.len()).any(|a| fx.dual.entry(&fx.scan, a).num_vertices() >= 3));
+        assert!((0..fx.scan.active.len()).any(|a| fx.dual.entry(a).num_vertices() >= 3));
         select_every_fifth(&mut fx);
         for params in [
             MergeParams::default(),
