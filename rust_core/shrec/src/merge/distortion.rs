@@ -15,11 +15,14 @@
 //! ```
 
 use super::checks::Reject;
-use super::state::{Merger, Ring, Vert};
+use super::state::{Inline, Merger, Ring, Vert};
 use crate::vec3::{cross, dot, sub};
 
+/// The test triangles of one vertex: two for each of the edges of its cube.
+pub(super) type TestTriangles = Inline<TestTriangle, 24>;
+
 /// One triangle of the tests: `c~`'s vertex and the two others.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct TestTriangle {
     /// Unmerged position of `c~`'s vertex.
     pub tilde: [f64; 3],
@@ -33,9 +36,9 @@ pub(super) struct TestTriangle {
 
 impl Merger<'_> {
     /// The triangles tests 4 and 5 look at when merging vertex `v`.
-    pub fn test_triangles(&self, v: Vert, c: u32) -> Vec<TestTriangle> {
+    pub fn test_triangles(&self, v: Vert, c: u32) -> TestTriangles {
         let a = self.cube_of(v);
-        let mut out = Vec::new();
+        let mut out = TestTriangles::new();
         for e in self.edges_of(v) {
             let ring = self.ring(a, e);
             if !ring.complete() {

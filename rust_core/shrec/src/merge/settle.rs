@@ -41,7 +41,8 @@ impl Merger<'_> {
             let mut candidates = vec![by];
             candidates.extend(
                 self.connected_selected(v)
-                    .into_iter()
+                    .iter()
+                    .copied()
                     .filter(|&c| c != by && self.cube_distance(a, c) <= reach),
             );
             for c in candidates {

@@ -68,6 +68,65 @@ impl std::ops::Deref for Verts {
     }
 }
 
+/// Most corners the quadrilaterals around one vertex have besides it: three
+/// for each of the 12 edges of its cube.
+pub(super) const MAX_QUAD_NEIGHBOURS: usize = 36;
+
+/// A short list kept inline, for the lists each merge test builds (the
+/// selected cubes connected to a vertex, the test triangles, the links of
+/// a merge): tens of thousands of tests each allocated and freed them.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Inline<T: Copy, const N: usize> {
+    items: [T; N],
+    n: usize,
+}
+
+impl<T: Copy + Default, const N: usize> Inline<T, N> {
+    pub fn new() -> Self {
+        Self {
+            items: [T::default(); N],
+            n: 0,
+        }
+    }
+
+    /// Append `x`; the callers' bounds keep the list within `N`.
+    pub fn push(&mut self, x: T) {
+        self.items[self.n] = x;
+        self.n += 1;
+    }
+}
+
+impl<T: Copy + PartialEq, const N: usize> Inline<T, N> {
+    /// Drop consecutive repeats, as `Vec::dedup`.
+    pub fn dedup(&mut self) {
+        let mut kept = 0;
+        for i in 0..self.n {
+            if kept == 0 || self.items[i] != self.items[kept - 1] {
+                self.items[kept] = self.items[i];
+                kept += 1;
+            }
+        }
+        self.n = kept;
+    }
+}
+
+impl<T: Copy, const N: usize> std::ops::Deref for Inline<T, N> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.items[..self.n]
+    }
+}
+
+impl<T: Copy, const N: usize> std::ops::DerefMut for Inline<T, N> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.items[..self.n]
+    }
+}
+
+/// The selected cubes connected to a vertex (see
+/// [`Merger::connected_selected`]).
+pub(super) type Connected = Inline<u32, MAX_QUAD_NEIGHBOURS>;
+
 /// The units of one cube (see [`Merger::units`]), kept inline.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Units {
@@ -661,7 +720,7 @@ impl<'a> Merger<'a> {
         let Some(c) = self.target[v as usize] else {
             return;
         };
-        let mut found = Vec::new();
+        let mut found = Inline::<(u32, u32), MAX_QUAD_NEIGHBOURS>::new();
         for e in self.edges_of(v) {
             let ring = self.ring(self.cube_of(v), e);
             for u in self.ring_vertices(&ring) {
@@ -672,7 +731,7 @@ impl<'a> Merger<'a> {
                 }
             }
         }
-        self.links.extend(found);
+        self.links.extend(found.iter().copied());
     }
 
     /// Take over a finished map, per dual vertex (for diagnosis: the tests
@@ -854,11 +913,11 @@ impl<'a> Merger<'a> {
     }
 
     /// The selected cubes connected to `v`, sorted.
-    pub fn connected_selected(&self, v: Vert) -> Vec<u32> {
-        let mut out: Vec<u32> = self
-            .quad_neighbours(v)
-            .filter_map(|u| self.target(u))
-            .collect();
+    pub fn connected_selected(&self, v: Vert) -> Connected {
+        let mut out = Connected::new();
+        for t in self.quad_neighbours(v).filter_map(|u| self.target(u)) {
+            out.push(t);
+        }
         out.sort_unstable();
         out.dedup();
         out

@@ -235,7 +235,7 @@ fn manifold_test_needs_a_quad_with_both_selected_cubes() {
     }
     m.assign(fx.at([5, 7, 2]), c2);
     assert!(m.selected_connected(c, c2));
-    assert_eq!(m.connected_selected(a), vec![c.min(c2), c.max(c2)]);
+    assert_eq!(m.connected_selected(a)[..], [c.min(c2), c.max(c2)]);
     assert_eq!(m.test_manifold(a, c), Err(Reject::Manifold));
     assert_eq!(m.check(a, c), Err(Reject::Manifold));
 }
