@@ -275,8 +275,8 @@ pub(super) struct SelectionLists {
 }
 
 impl SelectionLists {
-    /// Empty tables for the selected cubes of `selection` (of `active`
-    /// cubes), near-line lists for `reach`.
+    /// Empty tables for the selected cubes of `selection`, the near-line
+    /// lists for `reach`.
     pub fn new(selection: &crate::features::Selection, reach: f64) -> Self {
         let mut row = vec![u32::MAX; selection.state.len()];
         let mut rows = 0;

@@ -27,58 +27,17 @@ pub(super) type Vert = u32;
 /// up to [`crate::table::MAX_CYCLES`] vertices each (a triple).
 const MAX_GROUP: usize = 3 * crate::table::MAX_CYCLES;
 
-/// A few vertices, kept inline: the merge passes build many small groups
-/// and a heap allocation for each doubled the merging time.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Verts {
-    v: [Vert; MAX_GROUP],
-    n: u8,
-}
-
-impl Verts {
-    pub const EMPTY: Self = Self {
-        v: [0; MAX_GROUP],
-        n: 0,
-    };
-
-    pub fn one(x: Vert) -> Self {
-        let mut s = Self::EMPTY;
-        s.push(x);
-        s
-    }
-
-    pub fn push(&mut self, x: Vert) {
-        self.v[self.n as usize] = x;
-        self.n += 1;
-    }
-
-    /// `self` followed by `other`.
-    pub fn with(mut self, other: &[Vert]) -> Self {
-        for &x in other {
-            self.push(x);
-        }
-        self
-    }
-}
-
-impl std::ops::Deref for Verts {
-    type Target = [Vert];
-    fn deref(&self) -> &[Vert] {
-        &self.v[..self.n as usize]
-    }
-}
-
 /// Most corners the quadrilaterals around one vertex have besides it: three
 /// for each of the 12 edges of its cube.
 pub(super) const MAX_QUAD_NEIGHBOURS: usize = 36;
 
-/// A short list kept inline, for the lists each merge test builds (the
-/// selected cubes connected to a vertex, the test triangles, the links of
-/// a merge): tens of thousands of tests each allocated and freed them.
+/// A short list kept inline (at most `N`, under 256, items): the merge
+/// passes and tests build many small groups and lists, and a heap
+/// allocation for each doubled the merging time.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Inline<T: Copy, const N: usize> {
     items: [T; N],
-    n: usize,
+    n: u8,
 }
 
 impl<T: Copy + Default, const N: usize> Inline<T, N> {
@@ -88,10 +47,12 @@ impl<T: Copy + Default, const N: usize> Inline<T, N> {
             n: 0,
         }
     }
+}
 
+impl<T: Copy, const N: usize> Inline<T, N> {
     /// Append `x`; the callers' bounds keep the list within `N`.
     pub fn push(&mut self, x: T) {
-        self.items[self.n] = x;
+        self.items[self.n as usize] = x;
         self.n += 1;
     }
 }
@@ -100,26 +61,50 @@ impl<T: Copy + PartialEq, const N: usize> Inline<T, N> {
     /// Drop consecutive repeats, as `Vec::dedup`.
     pub fn dedup(&mut self) {
         let mut kept = 0;
-        for i in 0..self.n {
+        for i in 0..self.n as usize {
             if kept == 0 || self.items[i] != self.items[kept - 1] {
                 self.items[kept] = self.items[i];
                 kept += 1;
             }
         }
-        self.n = kept;
+        self.n = kept as u8;
     }
 }
 
 impl<T: Copy, const N: usize> std::ops::Deref for Inline<T, N> {
     type Target = [T];
     fn deref(&self) -> &[T] {
-        &self.items[..self.n]
+        &self.items[..self.n as usize]
     }
 }
 
 impl<T: Copy, const N: usize> std::ops::DerefMut for Inline<T, N> {
     fn deref_mut(&mut self) -> &mut [T] {
-        &mut self.items[..self.n]
+        &mut self.items[..self.n as usize]
+    }
+}
+
+/// A few vertices that move together.
+pub(super) type Verts = Inline<Vert, MAX_GROUP>;
+
+impl Verts {
+    pub const EMPTY: Self = Self {
+        items: [0; MAX_GROUP],
+        n: 0,
+    };
+
+    pub fn one(x: Vert) -> Self {
+        let mut s = Self::EMPTY;
+        s.push(x);
+        s
+    }
+
+    /// `self` followed by `other`.
+    pub fn with(mut self, other: &[Vert]) -> Self {
+        for &x in other {
+            self.push(x);
+        }
+        self
     }
 }
 
@@ -440,8 +425,9 @@ pub(super) struct Merger<'a> {
     /// vertices the settle pass visits; the whole grid when `None` (see
     /// [`super::slabs`]).
     pub layers: Option<Layers>,
-    /// The extended-merging lists of the whole grid's selected cubes, when
-    /// a run over the whole grid found them first.
+    /// The extended-merging lists of every selected cube of the grid,
+    /// shared with the other slabs of the grid (see
+    /// [`super::extended::SelectionLists`]).
     pub lists: Option<&'a super::extended::SelectionLists>,
 }
 
