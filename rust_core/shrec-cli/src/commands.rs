@@ -5,7 +5,7 @@ use clap::Args;
 use shrec::{Inside, Method, Params};
 use shrec_eval::families::{generate, generate_ct, CtParams, Family, DEFAULT_IDEAL_RESOLUTION};
 use shrec_eval::metrics::{
-    evaluate, grid_boundary, EvalOptions, Report, GRID_BOUNDARY_MARGIN_CUBES,
+    degree_test, evaluate, grid_boundary, EvalOptions, Report, GRID_BOUNDARY_MARGIN_CUBES,
 };
 use shrec_eval::suite::{
     format_table, run_suite, summarize, GradientSource, RunRecord, SuiteConfig,
@@ -603,14 +603,16 @@ pub fn convert(a: ConvertArgs) -> CmdResult {
 pub struct EvalArgs {
     /// The mesh to measure (PLY, OBJ or OFF).
     pub mesh: PathBuf,
-    /// The ideal mesh to measure angle distance and Hausdorff distance against.
+    /// The ideal mesh to measure angle distance and Hausdorff distance against; without
+    /// --corners or a family volume, its own sharp-edge graph is the degree test's reference.
     #[arg(long)]
     pub ideal: Option<PathBuf>,
     /// The volume the mesh came from: its grid box sets the rescale to the unit cube, and a
     /// family recorded by `shrec gen` sets the expected number of corners.
     #[arg(long)]
     pub volume: Option<PathBuf>,
-    /// Expected number of vertices of degree other than 2 in the sharp-edge graph (20 for TwoCubes).
+    /// Expected number of vertices of degree other than 2 in the sharp-edge graph (20 for
+    /// TwoCubes). Default: the family's count with --volume, else the ideal mesh's own count.
     #[arg(long)]
     pub corners: Option<usize>,
     /// Epsilon of the extended neighbourhood, in the frame rescaled to the unit cube.
@@ -654,6 +656,16 @@ pub fn eval(a: EvalArgs) -> CmdResult {
                 corners = corners.or(Some(family.expected_corners()));
             }
         }
+    }
+    // Without a count of our own, the reference is the ideal mesh's own
+    // sharp-edge graph: its vertices of degree other than 2 (a remeshed
+    // input against the input itself).
+    if let (None, Some(m)) = (corners, &ideal) {
+        let own = degree_test(m, a.dihedral).vertices_degree_not_2;
+        if !a.json {
+            say!("ideal mesh: {own} sharp-graph vertices of degree != 2");
+        }
+        corners = Some(own);
     }
     opts.expected_corners = Some(corners.unwrap_or(0));
     let t = Instant::now();

@@ -15,6 +15,7 @@ mod bench;
 mod commands;
 mod plot;
 mod progress;
+mod remesh;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -47,6 +48,8 @@ enum Command {
     Eval(commands::EvalArgs),
     /// Run the benchmark suite and print its tables.
     Suite(commands::SuiteArgs),
+    /// Rebuild a triangle mesh through its signed distance with sharp features kept.
+    Remesh(remesh::RemeshArgs),
     /// Time every method on one volume (and Flying Edges), or a family over grid sizes.
     Bench(bench::BenchArgs),
 }
@@ -73,6 +76,7 @@ fn main() -> ExitCode {
         Command::Convert(a) => commands::convert(a),
         Command::Eval(a) => commands::eval(a),
         Command::Suite(a) => commands::suite(a),
+        Command::Remesh(a) => remesh::remesh(a),
         Command::Bench(a) => bench::bench(a),
     });
     match result {

@@ -288,6 +288,32 @@ impl Gradients {
         }
     }
 
+    /// Banded gradients from outside the crate (a distance field computed
+    /// only near a surface): `bricks` lists the stored bricks of
+    /// [`BRICK`]^3 vertices by id (x fastest over the grid's
+    /// `dims.div_ceil(BRICK)` bricks per axis), strictly increasing, and
+    /// `values` holds [`BRICK`]^3 vectors per listed brick in the layout of
+    /// [`Self::banded`].
+    pub fn from_bricks(grid: &Grid, bricks: &[usize], values: Vec<[f32; 3]>) -> Result<Self> {
+        let total: usize = brick_dims(grid.dims()).iter().product();
+        let sorted = bricks.windows(2).all(|w| w[0] < w[1]);
+        if !sorted || bricks.last().is_some_and(|&b| b >= total) {
+            return Err(Error::WrongLength {
+                what: "brick list (increasing ids within the grid)",
+                got: bricks.len(),
+                expected: total,
+            });
+        }
+        if values.len() != bricks.len() * BRICK_VERTICES {
+            return Err(Error::WrongLength {
+                what: "banded gradient array",
+                got: values.len(),
+                expected: bricks.len() * BRICK_VERTICES,
+            });
+        }
+        Ok(Self::banded(grid, bricks, values))
+    }
+
     /// Number of grid vertices covered (stored or not).
     pub fn len(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]

@@ -203,6 +203,34 @@ pub fn ct_volume(
     Ok((Volume::new(*grid, values)?, params.isovalue()))
 }
 
+/// Noise stream tag of [`ct_from_distance`], beside the families' tags 1
+/// to 4 under the same base. Part of the reproducibility contract.
+const DISTANCE_STREAM_TAG: u64 = NOISE_STREAM_TAG_BASE + 0x100;
+
+/// A CT-like volume of a solid given by a signed distance (negative inside)
+/// sampled on its grid, such as a remeshed input's, and its isovalue. The
+/// partial-volume fraction of a voxel is that of a flat surface at the
+/// vertex's distance, `clamp(1/2 - d / h)` with `h` the finest spacing
+/// (exact for a face aligned with the grid, within a few hundredths for
+/// any other orientation); blur, noise (stream keyed by
+/// [`CtParams::noise_seed`] alone) and quantization follow as for the
+/// families. Values far outside the band (`|d|` over a cube) need only be
+/// of the right sign.
+pub fn ct_from_distance(distance: &Volume, params: &CtParams) -> Result<(Volume, f64), CtError> {
+    params.validate()?;
+    let grid = *distance.grid();
+    let h = grid.finest_spacing();
+    let fractions: Vec<f32> = distance
+        .values()
+        .par_iter()
+        .map(|&d| (0.5 - f64::from(d) / h).clamp(0.0, 1.0) as f32)
+        .collect();
+    let mut values = blur(fractions, &grid, params.psf_sigma_cubes);
+    let key = mix64(SplitMix64::stream(params.noise_seed, DISTANCE_STREAM_TAG).next_u64());
+    to_intensities(&mut values, &grid, params, key);
+    Ok((Volume::new(grid, values)?, params.isovalue()))
+}
+
 /// One CT-like benchmark volume.
 #[derive(Debug, Clone)]
 pub struct CtGenerated {

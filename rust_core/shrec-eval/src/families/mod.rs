@@ -28,7 +28,7 @@ pub mod twocubes;
 
 use cannon::Cannon;
 use cone::Cone;
-pub use ct::{ct_volume, generate_ct, CtError, CtGenerated, CtParams};
+pub use ct::{ct_from_distance, ct_volume, generate_ct, CtError, CtGenerated, CtParams};
 use flange::Flange;
 use rng::SplitMix64;
 use serde::{Deserialize, Serialize};
