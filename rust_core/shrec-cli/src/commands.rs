@@ -624,6 +624,52 @@ pub struct EvalArgs {
     /// Print one run object of the benchmark JSON instead of a report.
     #[arg(long)]
     pub json: bool,
+    /// Also list the N triangles farthest in angle from the ideal mesh (with --ideal): where
+    /// a mesh goes wrong.
+    #[arg(long, default_value_t = 0)]
+    pub worst: usize,
+}
+
+/// The `n` triangles of `mesh` with the largest oriented angle to `ideal`
+/// within `eps` of the box's longest side, worst first.
+fn print_worst(mesh: &shrec::Mesh, ideal: &shrec::Mesh, opts: &EvalOptions, n: usize) {
+    let (lo, hi) = opts.bounds.unwrap_or_else(|| {
+        ideal.positions.iter().fold(
+            ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(lo, hi), p| {
+                (
+                    [0, 1, 2].map(|k| lo[k].min(f64::from(p[k]))),
+                    [0, 1, 2].map(|k| hi[k].max(f64::from(p[k]))),
+                )
+            },
+        )
+    });
+    let side = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let a = shrec_eval::metrics::angle_distance(mesh, ideal, opts.eps * side);
+    let mut order: Vec<usize> = (0..a.per_triangle_deg.len())
+        .filter(|&t| a.per_triangle_deg[t].is_finite())
+        .collect();
+    order.sort_by(|&x, &y| a.per_triangle_deg[y].total_cmp(&a.per_triangle_deg[x]));
+    say!("  worst triangles (oriented angle, centroid, feature kinds of the corners):");
+    for &t in order.iter().take(n) {
+        let tri = mesh.triangles[t];
+        let c = [0, 1, 2].map(|k| {
+            tri.iter()
+                .map(|&v| f64::from(mesh.positions[v as usize][k]))
+                .sum::<f64>()
+                / 3.0
+        });
+        let kinds = mesh.feature_kind.as_ref().map_or(String::new(), |f| {
+            format!(" {:?}", tri.map(|v| f[v as usize] as u8))
+        });
+        say!(
+            "    {t}: {:.1} deg at ({:.4}, {:.4}, {:.4}){kinds}",
+            a.per_triangle_deg[t],
+            c[0],
+            c[1],
+            c[2]
+        );
+    }
 }
 
 pub fn eval(a: EvalArgs) -> CmdResult {
@@ -681,6 +727,9 @@ pub fn eval(a: EvalArgs) -> CmdResult {
         );
     } else {
         print_report(&a.mesh, &report, opts.expected_corners.unwrap_or(0));
+        if let (Some(ideal), true) = (&ideal, a.worst > 0) {
+            print_worst(&mesh, ideal, &opts, a.worst);
+        }
         if let (Some(bounds), Some(margin)) = (opts.bounds, grid_margin) {
             let g = grid_boundary(&mesh, bounds, margin);
             say!(

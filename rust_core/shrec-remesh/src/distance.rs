@@ -48,8 +48,11 @@ use std::time::Instant;
 /// of the run gets its own.
 pub const OPEN_RUN_STRIDE: usize = 8;
 
-/// Below this fraction of the finest spacing, a vertex is on the surface and
-/// has no gradient direction of its own.
+/// Below this fraction of the finest spacing, a vertex is on the surface: it
+/// has no gradient direction of its own, and its value is exactly 0 (on the
+/// outside, as the solid is below 0) instead of a rounding error of either
+/// sign, so that a vertex plane lying in a face gives that face, not a
+/// zigzag through it.
 const ON_SURFACE: f64 = 1e-9;
 
 /// Counts and time of one distance field.
@@ -283,7 +286,11 @@ impl Context<'_> {
                 values[idx] = sign as f32 * far;
                 continue;
             }
-            values[idx] = (sign * d) as f32;
+            values[idx] = if d > ON_SURFACE * h {
+                (sign * d) as f32
+            } else {
+                0.0
+            };
             if d > ON_SURFACE * h {
                 let g = sub(self.vertex(k0, idx), closest[idx]).map(|x| sign * x / d);
                 dirs[idx] = g.map(|x| x as f32);

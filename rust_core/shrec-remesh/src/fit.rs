@@ -24,8 +24,22 @@ pub const MIN_CUBES: usize = 8;
 /// distance field alone is 4 GiB of f32.
 pub const DEFAULT_MAX_GRID_VERTICES: usize = 1 << 30;
 
-/// A grid of isotropic cubes covering the box `lo..hi`, centred on it, with
-/// `margin` cubes beyond it on every side.
+/// How far the grid is moved off the centred placement, in cubes per axis.
+///
+/// CAD parts have faces at round coordinates, and a number of cubes along
+/// the longest side makes the spacing a round fraction of the box too, so a
+/// centred grid puts whole faces exactly on planes of grid vertices (every
+/// face at the box's extremes, for a start). Their distances are then zero
+/// up to rounding, with random signs, and the isosurface zigzags through the
+/// vertices of the plane: on the anchor at 200 cubes, 1117 vertices of
+/// degree other than 2 in the sharp-edge graph instead of 14. Fractions far
+/// from every ratio of small integers (those of the golden ratio) keep
+/// such faces well between vertex planes.
+pub const GRID_OFFSET_CUBES: [f64; 3] = [0.381_966, 0.236_068, 0.145_898];
+
+/// A grid of isotropic cubes covering the box `lo..hi` with at least
+/// `margin - 1` cubes beyond it on every side: centred on it, then moved by
+/// [`GRID_OFFSET_CUBES`].
 pub fn fitted_grid(
     lo: P3,
     hi: P3,
@@ -64,7 +78,8 @@ pub fn fitted_grid(
             limit: max_vertices,
         });
     }
-    let origin = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]) - 0.5 * cubes[a] * h);
+    let origin =
+        [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]) - 0.5 * cubes[a] * h + GRID_OFFSET_CUBES[a] * h);
     Ok(Grid::new(dims.map(|d| d as usize), [h; 3], origin)?)
 }
 
@@ -73,7 +88,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_longest_side_gets_the_cubes_and_the_box_is_centred() {
+    fn the_longest_side_gets_the_cubes_and_the_box_is_centred_up_to_the_offset() {
         let g = fitted_grid(
             [0.0, 0.0, 0.0],
             [2.0, 1.0, 0.5],
@@ -86,10 +101,11 @@ mod tests {
         assert_eq!(g.spacing(), [0.1; 3]);
         let (lo, hi) = g.bounds();
         for a in 0..3 {
-            let mid = [1.0, 0.5, 0.25][a];
+            let mid = [1.0, 0.5, 0.25][a] + 0.1 * GRID_OFFSET_CUBES[a];
             assert!((0.5 * (lo[a] + hi[a]) - mid).abs() < 1e-12);
         }
-        assert!((lo[0] + 0.3).abs() < 1e-12 && (hi[0] - 2.3).abs() < 1e-12);
+        let x0 = -0.3 + 0.1 * GRID_OFFSET_CUBES[0];
+        assert!((lo[0] - x0).abs() < 1e-12 && (hi[0] - (x0 + 2.6)).abs() < 1e-12);
     }
 
     #[test]

@@ -22,7 +22,7 @@ mod winding;
 
 pub use distance::{signed_distance, DistanceField, DistanceStats, OPEN_RUN_STRIDE};
 pub use error::{Error, Result};
-pub use fit::{fitted_grid, Resolution, DEFAULT_MAX_GRID_VERTICES, MIN_CUBES};
+pub use fit::{fitted_grid, Resolution, DEFAULT_MAX_GRID_VERTICES, GRID_OFFSET_CUBES, MIN_CUBES};
 pub use surface::{Surface, SurfaceStats};
 
 use serde::{Deserialize, Serialize};
@@ -39,9 +39,9 @@ pub fn band_for_neighbourhood(k: usize) -> f64 {
     ((k.saturating_sub(1) / 2 + 1) as f64) * 3f64.sqrt() + 0.25
 }
 
-/// Cubes of margin around the mesh's box: the band plus one cube, so the
-/// surface never meets the grid's boundary and every band vertex of it is
-/// in the grid.
+/// Cubes of margin around the mesh's box: the band plus one cube (less
+/// [`GRID_OFFSET_CUBES`] on one side), so the surface never meets the
+/// grid's boundary and every band vertex of it is in the grid.
 pub fn margin_for_band(band_cubes: f64) -> usize {
     band_cubes.ceil() as usize + 1
 }
