@@ -13,11 +13,11 @@
 //! vertex is on, and the gradient is missing: SHREC reads gradients only
 //! around active cubes, and the band covers their neighbourhood.
 //!
-//! Sides are found along each grid row, with far fewer winding numbers than
-//! vertices. For a closed mesh (every edge with two triangles) the winding
-//! number is an integer off the surface, so a row splits into pieces that
-//! cannot cross the surface, each with one query (see
-//! `Context::sides_of_closed`). An open mesh's winding number varies
+//! Sides take far fewer winding numbers than vertices. For a closed mesh
+//! (every edge with two triangles) the winding number is an integer off the
+//! surface, so the vertices fall into components that cannot cross the
+//! surface, each with one query (see `Context::sides_of_closed`). Along each
+//! grid row, an open mesh's winding number varies
 //! smoothly across its holes, so every band vertex gets its own; a run of
 //! vertices outside the band cannot cross the surface (every step is
 //! shorter than the band's width), so it is on the side of the band
@@ -27,8 +27,8 @@
 //! outside; runs that reach it are also checked at every
 //! [`OPEN_RUN_STRIDE`]-th vertex.
 //!
-//! The grid is processed in slabs of one brick layer ([`BRICK`] vertex
-//! layers) in parallel; each slab visits its triangles in input order and
+//! The grid is processed in slabs of [`SLAB_LAYERS`] vertex layers (whole
+//! bricks of the banded gradients) in parallel; each slab visits its triangles in input order and
 //! keeps a closer triangle only when strictly closer, so ties go to the
 //! lowest triangle index and the field is the same bytes for any number of
 //! threads.
@@ -47,6 +47,12 @@ use std::time::Instant;
 /// vertices (and at its last one); where one of them is inside, every vertex
 /// of the run gets its own.
 pub const OPEN_RUN_STRIDE: usize = 8;
+
+/// Vertex layers per slab: two brick layers. The slab reads one more layer
+/// on each side, which thinner slabs pay more for (fandisk at 200 cubes, 2
+/// threads: 0.52 to 0.57 s of distance field with one brick layer, 0.44 to
+/// 0.49 s with two).
+pub const SLAB_LAYERS: usize = 2 * BRICK;
 
 /// Below this fraction of the finest spacing, a vertex is on the surface: it
 /// has no gradient direction of its own, and its value is exactly 0 (on the
@@ -92,7 +98,7 @@ pub fn signed_distance(
     let start = Instant::now();
     let [nx, ny, nz] = grid.dims();
     let layer = nx * ny;
-    let slabs = nz.div_ceil(BRICK);
+    let slabs = nz.div_ceil(SLAB_LAYERS);
     let band = band_cubes * grid.finest_spacing();
     let ctx = Context {
         surface,
@@ -110,9 +116,10 @@ pub fn signed_distance(
             return Err(shrec::Error::Cancelled.into());
         }
         let last = (first + batch).min(slabs);
-        let chunk = &mut values[first * BRICK * layer..(last * BRICK * layer).min(nx * ny * nz)];
+        let chunk = &mut values
+            [first * SLAB_LAYERS * layer..(last * SLAB_LAYERS * layer).min(nx * ny * nz)];
         let done: Vec<SlabOut> = chunk
-            .par_chunks_mut(BRICK * layer)
+            .par_chunks_mut(SLAB_LAYERS * layer)
             .enumerate()
             .map(|(q, vals)| ctx.slab(first + q, vals))
             .collect();
@@ -160,8 +167,15 @@ impl Buckets {
             .map(|t| {
                 let lo = t.a[2].min(t.b[2]).min(t.c[2]) - band;
                 let hi = t.a[2].max(t.b[2]).max(t.c[2]) + band;
-                let (k0, k1) = layer_range(lo, hi, oz, hz, nz);
-                (k0 / BRICK, k1.map_or(0, |k| k / BRICK + 1))
+                // Slab s reads layers s L - 1 ..= s L + L (one beyond its own
+                // on each side, see `Context::slab`).
+                match layer_range(lo, hi, oz, hz, nz) {
+                    (ka, Some(kb)) => (
+                        ka.saturating_sub(SLAB_LAYERS).div_ceil(SLAB_LAYERS),
+                        ((kb + 1) / SLAB_LAYERS + 1).min(slabs),
+                    ),
+                    (_, None) => (0, 0),
+                }
             })
             .collect();
         let mut offsets = vec![0usize; slabs + 1];
@@ -202,6 +216,113 @@ fn layer_range(lo: f64, hi: f64, origin: f64, step: f64, n: usize) -> (usize, Op
     (a.max(0.0) as usize, Some(b.min((n - 1) as f64) as usize))
 }
 
+/// A convex polygon of at most [`Polygon::MAX`] corners: a triangle clipped
+/// by axis-aligned slabs.
+#[derive(Clone, Copy)]
+struct Polygon {
+    corners: [P3; Polygon::MAX],
+    len: usize,
+}
+
+impl Polygon {
+    /// A triangle cut by two slabs (four planes) has at most 3 + 4 corners.
+    const MAX: usize = 8;
+
+    fn of(t: &crate::geometry::Triangle) -> Self {
+        let mut corners = [[0.0; 3]; Self::MAX];
+        corners[..3].copy_from_slice(&[t.a, t.b, t.c]);
+        Self { corners, len: 3 }
+    }
+
+    /// The part with `lo <= p[axis] <= hi`.
+    fn clip(&self, axis: usize, lo: f64, hi: f64) -> Self {
+        self.clip_half(axis, lo, 1.0).clip_half(axis, hi, -1.0)
+    }
+
+    /// The part with `side * (p[axis] - at) >= 0` (Sutherland-Hodgman).
+    fn clip_half(&self, axis: usize, at: f64, side: f64) -> Self {
+        let mut out = Self {
+            corners: [[0.0; 3]; Self::MAX],
+            len: 0,
+        };
+        let n = self.len;
+        for e in 0..n {
+            let (p, q) = (self.corners[e], self.corners[(e + 1) % n]);
+            let (dp, dq) = (side * (p[axis] - at), side * (q[axis] - at));
+            if dp >= 0.0 {
+                out.push(p);
+            }
+            if (dp >= 0.0) != (dq >= 0.0) {
+                let t = dp / (dp - dq);
+                let mut x = [0.0; 3];
+                for a in 0..3 {
+                    x[a] = p[a] + t * (q[a] - p[a]);
+                }
+                // Exactly on the plane, whatever the rounding of t.
+                x[axis] = at;
+                out.push(x);
+            }
+        }
+        out
+    }
+
+    fn push(&mut self, p: P3) {
+        // A convex polygon clipped by a plane gains at most one corner, so
+        // MAX is never reached by the two slabs' four planes.
+        if self.len < Self::MAX {
+            self.corners[self.len] = p;
+            self.len += 1;
+        }
+    }
+
+    /// The range of the corners along `axis`, `None` when empty.
+    fn extent(&self, axis: usize) -> Option<(f64, f64)> {
+        let c = &self.corners[..self.len];
+        let first = c.first()?;
+        Some(c.iter().fold((first[axis], first[axis]), |(lo, hi), p| {
+            (lo.min(p[axis]), hi.max(p[axis]))
+        }))
+    }
+}
+
+/// Union-find over `0..n` with path halving and union by size.
+struct DisjointSets {
+    parent: Vec<u32>,
+    size: Vec<u32>,
+}
+
+impl DisjointSets {
+    fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let up = self.parent[self.parent[x as usize] as usize];
+            self.parent[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        let (big, small) = if self.size[a as usize] >= self.size[b as usize] {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        self.parent[small as usize] = big;
+        self.size[big as usize] += self.size[small as usize];
+    }
+}
+
 /// Which side a vertex is on, and for band vertices how far.
 #[derive(Clone, Copy, PartialEq)]
 enum Side {
@@ -234,14 +355,19 @@ impl Context<'_> {
     /// Slab `s`: its vertex layers' values into `values`, its bricks'
     /// gradients returned.
     fn slab(&self, s: usize, values: &mut [f32]) -> SlabOut {
-        let [nx, ny, _] = self.grid.dims();
+        let [nx, ny, nz] = self.grid.dims();
         let layer = nx * ny;
-        let layers = values.len() / layer;
-        let k0 = s * BRICK;
+        let own_layers = values.len() / layer;
+        let k0 = s * SLAB_LAYERS;
+        // The slab's layers and one more on each side, read only to join
+        // the components of `sides_of_closed` across the slab's faces.
+        let e0 = k0.saturating_sub(1);
+        let layers = (k0 + own_layers + 1).min(nz) - e0;
+        let own = (k0 - e0) * layer..(k0 - e0 + own_layers) * layer;
         // Squared distance and triangle of the closest triangle so far.
-        let mut best = vec![(f64::INFINITY, u32::MAX); values.len()];
+        let mut best = vec![(f64::INFINITY, u32::MAX); layers * layer];
         for &t in self.buckets.of(s) {
-            self.scan_triangle(t, k0, layers, &mut best);
+            self.scan_triangle(t, e0, layers, &mut best);
         }
         let band2 = self.band * self.band;
         let mut out = SlabOut {
@@ -257,47 +383,45 @@ impl Context<'_> {
         let mut closest = vec![[0.0f64; 3]; best.len()];
         for (idx, &(d2, t)) in best.iter().enumerate() {
             if d2 <= band2 {
-                let p = self.vertex(k0, idx);
+                let p = self.vertex(e0, idx);
                 let q = self.surface.triangles[t as usize].closest_point(p);
                 dist[idx] = norm(sub(p, q));
                 closest[idx] = q;
-                out.band += 1;
             }
         }
         drop(best);
+        out.band = dist[own.clone()].iter().filter(|d| d.is_finite()).count();
         let mut side = vec![Side::Outside; dist.len()];
         if self.surface.stats.is_closed() {
-            self.sides_of_closed(k0, layers, &dist, &mut side, &mut out);
+            self.sides_of_closed(e0, layers, own.clone(), &dist, &mut side, &mut out);
         } else {
-            for (idx, &d) in dist.iter().enumerate() {
-                if d.is_finite() {
+            for idx in own.clone() {
+                if dist[idx].is_finite() {
                     out.queries += 1;
-                    side[idx] = self.side_at(self.vertex(k0, idx));
+                    side[idx] = self.side_at(self.vertex(e0, idx));
                 }
             }
-            self.sides_of_open_runs(k0, layers, &dist, &mut side, &mut out);
+            let (d, sd) = (&dist[own.clone()], &mut side[own.clone()]);
+            self.sides_of_open_runs(k0, own_layers, d, sd, &mut out);
         }
         let h = self.grid.finest_spacing();
         let far = self.band as f32;
-        let mut dirs = vec![[0.0f32; 3]; dist.len()];
-        for (idx, &d) in dist.iter().enumerate() {
+        let mut dirs = vec![[0.0f32; 3]; values.len()];
+        for (local, idx) in own.clone().enumerate() {
+            let d = dist[idx];
             let sign = if side[idx] == Side::Inside { -1.0 } else { 1.0 };
             if !d.is_finite() {
-                values[idx] = sign as f32 * far;
-                continue;
-            }
-            values[idx] = if d > ON_SURFACE * h {
-                (sign * d) as f32
+                values[local] = sign as f32 * far;
+            } else if d > ON_SURFACE * h {
+                values[local] = (sign * d) as f32;
+                let g = sub(self.vertex(e0, idx), closest[idx]).map(|x| sign * x / d);
+                dirs[local] = g.map(|x| x as f32);
             } else {
-                0.0
-            };
-            if d > ON_SURFACE * h {
-                let g = sub(self.vertex(k0, idx), closest[idx]).map(|x| sign * x / d);
-                dirs[idx] = g.map(|x| x as f32);
+                values[local] = 0.0;
             }
         }
-        out.inside = side.iter().filter(|&&s| s == Side::Inside).count();
-        self.collect_bricks(s, layers, &dirs, &mut out);
+        out.inside = side[own].iter().filter(|&&s| s == Side::Inside).count();
+        self.collect_bricks(s, own_layers, &dirs, &mut out);
         out
     }
 
@@ -316,45 +440,82 @@ impl Context<'_> {
         }
     }
 
-    /// Sides of a closed mesh's vertices, row by row. Two neighbours in a
-    /// row are on the same side when either is farther than the step from
-    /// the surface: the ball of that radius around it holds the other and
-    /// no surface. The row thus falls into pieces, split only between two
-    /// vertices both within a step of the surface, and each piece gets the
-    /// winding number of its vertex farthest from the surface (the cheapest
-    /// and best-conditioned query); a piece at the grid's boundary is outside
-    /// without a query, as a closed mesh's winding number is 0 there.
+    /// Sides of a closed mesh's vertices. Two grid neighbours are on the
+    /// same side when their distances from the surface add up to more than
+    /// the step between them: the two surface-free balls of those radii
+    /// around them then cover the segment between them. The slab thus falls
+    /// into components, split only where the surface passes between
+    /// neighbours, and each component with a vertex in `own` gets
+    /// the winding number of its vertex farthest from the surface (the
+    /// cheapest and best-conditioned query; ties to the lowest index); a
+    /// component at the grid's boundary is outside without a query, as a
+    /// closed mesh's winding number is 0 there. Components are made of the
+    /// pieces of rows that such links join, then joined across rows and
+    /// layers.
     fn sides_of_closed(
         &self,
         k0: usize,
         layers: usize,
+        own: std::ops::Range<usize>,
         dist: &[f64],
         side: &mut [Side],
         out: &mut SlabOut,
     ) {
-        let [nx, ny, _] = self.grid.dims();
+        let [nx, ny, nz] = self.grid.dims();
         // Strictly farther than a step, with room for rounding.
-        let link = self.grid.spacing()[0] * (1.0 + 1e-6);
+        let link = self.grid.spacing().map(|h| h * (1.0 + 1e-6));
+        let mut piece = vec![0u32; dist.len()];
+        let mut pieces = 0u32;
         for row in 0..layers * ny {
             let d = &dist[row * nx..(row + 1) * nx];
             let mut start = 0;
             while start < nx {
                 let mut end = start;
-                while end + 1 < nx && (d[end] > link || d[end + 1] > link) {
+                while end + 1 < nx && d[end] + d[end + 1] > link[0] {
                     end += 1;
                 }
-                let s = if start == 0 || end == nx - 1 {
-                    Side::Outside
-                } else {
-                    let far = (start..=end)
-                        .max_by(|&a, &b| d[a].total_cmp(&d[b]).then(b.cmp(&a)))
-                        .unwrap_or(start);
-                    out.queries += 1;
-                    self.side_at(self.vertex(k0, row * nx + far))
-                };
-                side[row * nx + start..=row * nx + end].fill(s);
+                piece[row * nx + start..=row * nx + end].fill(pieces);
+                pieces += 1;
                 start = end + 1;
             }
+        }
+        let mut sets = DisjointSets::new(pieces as usize);
+        let layer = nx * ny;
+        for idx in 0..dist.len() {
+            let (j, lk) = ((idx / nx) % ny, idx / layer);
+            for (next, axis, inside) in
+                [(idx + nx, 1, j + 1 < ny), (idx + layer, 2, lk + 1 < layers)]
+            {
+                if inside && piece[idx] != piece[next] && dist[idx] + dist[next] > link[axis] {
+                    sets.union(piece[idx], piece[next]);
+                }
+            }
+        }
+        // Per component: whether it reaches the grid's boundary, and its
+        // farthest vertex.
+        let mut boundary = vec![false; pieces as usize];
+        let mut needed = vec![false; pieces as usize];
+        let mut far = vec![(f64::NEG_INFINITY, 0usize); pieces as usize];
+        for (idx, &d) in dist.iter().enumerate() {
+            let root = sets.find(piece[idx]) as usize;
+            needed[root] |= own.contains(&idx);
+            let (i, j, k) = (idx % nx, (idx / nx) % ny, k0 + idx / layer);
+            if i == 0 || i + 1 == nx || j == 0 || j + 1 == ny || k == 0 || k + 1 == nz {
+                boundary[root] = true;
+            }
+            if d > far[root].0 {
+                far[root] = (d, idx);
+            }
+        }
+        let mut sides = vec![Side::Outside; pieces as usize];
+        for root in 0..pieces as usize {
+            if sets.find(root as u32) as usize == root && needed[root] && !boundary[root] {
+                out.queries += 1;
+                sides[root] = self.side_at(self.vertex(k0, far[root].1));
+            }
+        }
+        for (idx, s) in side.iter_mut().enumerate() {
+            *s = sides[sets.find(piece[idx]) as usize];
         }
     }
 
@@ -388,11 +549,29 @@ impl Context<'_> {
             (n, dot(n, tri.a))
         });
         let band2 = r * r;
+        let whole = Polygon::of(tri);
         for k in ks..=ke {
             let z = o[2] + k as f64 * hs[2];
-            for j in ja..=jb {
+            // A vertex within r of the triangle has its closest point within
+            // r of it along every axis: in the part of the triangle between
+            // the planes z -+ r (and then y -+ r), whose extent plus r bounds
+            // the vertex along the remaining axes.
+            let layer = whole.clip(2, z - r, z + r);
+            let Some((ylo, yhi)) = layer.extent(1) else {
+                continue;
+            };
+            let (jl, Some(jh)) = layer_range(ylo - r, yhi + r, o[1], hs[1], ny) else {
+                continue;
+            };
+            for j in jl.max(ja)..=jh.min(jb) {
                 let y = o[1] + j as f64 * hs[1];
-                let (mut i0, mut i1) = (ia, ib);
+                let Some((xlo, xhi)) = layer.clip(1, y - r, y + r).extent(0) else {
+                    continue;
+                };
+                let (xa, Some(xb)) = layer_range(xlo - r, xhi + r, o[0], hs[0], nx) else {
+                    continue;
+                };
+                let (mut i0, mut i1) = (ia.max(xa), ib.min(xb));
                 if let Some((n, c)) = plane {
                     let rest = n[1] * y + n[2] * z - c;
                     if n[0].abs() > 1e-12 {
@@ -413,8 +592,17 @@ impl Context<'_> {
                 let row = ((k - k0) * ny + j) * nx;
                 for i in i0..=i1 {
                     let p = [o[0] + i as f64 * hs[0], y, z];
-                    let d2 = tri.dist2(p);
                     let cell = &mut best[row + i];
+                    // No triangle is nearer than its plane: most vertices
+                    // already have a nearer triangle and skip the closest
+                    // point.
+                    if let Some((n, c)) = plane {
+                        let off = dot(n, p) - c;
+                        if off * off > cell.0 {
+                            continue;
+                        }
+                    }
+                    let d2 = tri.dist2(p);
                     if d2 <= band2 && d2 < cell.0 {
                         *cell = (d2, t);
                     }
@@ -480,32 +668,28 @@ impl Context<'_> {
         let [nx, ny, nz] = self.grid.dims();
         let bricks = [nx.div_ceil(BRICK), ny.div_ceil(BRICK), nz.div_ceil(BRICK)];
         let mut cube = [[0.0f32; 3]; BRICK * BRICK * BRICK];
-        for by in 0..bricks[1] {
-            for bx in 0..bricks[0] {
-                let mut any = false;
-                cube.fill([0.0; 3]);
-                for lk in 0..layers {
-                    for lj in 0..BRICK {
-                        let j = by * BRICK + lj;
-                        if j >= ny {
-                            break;
-                        }
-                        for li in 0..BRICK {
-                            let i = bx * BRICK + li;
-                            if i >= nx {
-                                break;
-                            }
-                            let idx = (lk * ny + j) * nx + i;
-                            if dirs[idx] != [0.0; 3] {
-                                cube[li + BRICK * (lj + BRICK * lk)] = dirs[idx];
-                                any = true;
+        for lz in 0..layers.div_ceil(BRICK) {
+            let bz = s * SLAB_LAYERS / BRICK + lz;
+            for by in 0..bricks[1] {
+                for bx in 0..bricks[0] {
+                    let mut any = false;
+                    cube.fill([0.0; 3]);
+                    for lk in 0..BRICK.min(layers - lz * BRICK) {
+                        for lj in 0..BRICK.min(ny - by * BRICK) {
+                            for li in 0..BRICK.min(nx - bx * BRICK) {
+                                let (i, j) = (bx * BRICK + li, by * BRICK + lj);
+                                let g = dirs[((lz * BRICK + lk) * ny + j) * nx + i];
+                                if g != [0.0; 3] {
+                                    cube[li + BRICK * (lj + BRICK * lk)] = g;
+                                    any = true;
+                                }
                             }
                         }
                     }
-                }
-                if any {
-                    out.bricks.push(bx + bricks[0] * (by + bricks[1] * s));
-                    out.gradients.extend_from_slice(&cube);
+                    if any {
+                        out.bricks.push(bx + bricks[0] * (by + bricks[1] * bz));
+                        out.gradients.extend_from_slice(&cube);
+                    }
                 }
             }
         }
@@ -572,8 +756,32 @@ mod tests {
 
     #[test]
     fn band_values_are_the_distances_to_every_triangle_with_the_winding_numbers_sign() {
-        let mesh = sphere(12, 24, 2.0);
-        let (surface, grid, f) = field(&mesh, 20);
+        check_against_brute_force(&sphere(12, 24, 2.0), 20);
+    }
+
+    #[test]
+    fn a_hollow_ball_has_its_cavity_outside() {
+        // A sphere and, inside it, a smaller one facing inward: a shell
+        // whose cavity touches neither the grid's boundary nor the outside.
+        let mut mesh = sphere(12, 24, 2.0);
+        let inner = sphere(10, 20, 2.0);
+        let base = mesh.positions.len() as u32;
+        mesh.positions
+            .extend(inner.positions.iter().map(|p| p.map(|x| 0.6 * x)));
+        mesh.triangles.extend(
+            inner
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[2] + base, t[1] + base]),
+        );
+        let f = check_against_brute_force(&mesh, 24);
+        assert!(f.stats.inside_vertices > 0);
+    }
+
+    /// Every vertex's side against the exact winding number, every band
+    /// vertex's value and gradient against the distance to every triangle.
+    fn check_against_brute_force(mesh: &Mesh, cubes: usize) -> DistanceField {
+        let (surface, grid, f) = field(mesh, cubes);
         let tris: Vec<Triangle> = surface.triangles.clone();
         let [nx, ny, nz] = grid.dims();
         let band = 3.0 * grid.finest_spacing();
@@ -616,12 +824,13 @@ mod tests {
             }
         }
         assert_eq!(checked, f.stats.band_vertices);
-        // One winding number per piece of a row, not per band vertex.
+        // One winding number per component of a slab, not per band vertex.
         assert!(
-            f.stats.winding_queries * 3 < f.stats.band_vertices,
+            f.stats.winding_queries * 20 < f.stats.band_vertices,
             "{:?}",
             f.stats
         );
+        f
     }
 
     #[test]
