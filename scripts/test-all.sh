@@ -8,7 +8,14 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   # invesalius-examples: Debian's real head CT (Cranium.inv3), read and
   # extracted by rust_core/shrec-cli/tests/cranium.rs, which must not skip here.
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq build-essential pkg-config libfontconfig1-dev libfreetype-dev fonts-dejavu-core invesalius-examples >/dev/null
-  export SHREC_REQUIRE_CT=1
+  # libcgal-demo: the sharp CAD meshes (fandisk, anchor, ...) that
+  # rust_core/shrec-cli/tests/remesh.rs rebuilds, which must not skip here.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libcgal-demo >/dev/null
+  export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
+fi
+if [ -f /usr/share/doc/libcgal-dev/data.tar.gz ]; then
+  bash scripts/cgal-meshes.sh target/cgal-meshes
+  export SHREC_CGAL_MESHES="$PWD/target/cgal-meshes"
 fi
 [ -f "$HOME/.cargo/env" ] && . "$HOME/.cargo/env"
 echo "== cargo fmt --check"
