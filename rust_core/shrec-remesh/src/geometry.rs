@@ -1,30 +1,11 @@
 //! Points, triangles and the two queries the distance field is made of: the
 //! closest point of a triangle and the solid angle a triangle subtends.
 
-pub(crate) type P3 = [f64; 3];
-
-#[inline]
-pub(crate) fn sub(a: P3, b: P3) -> P3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
+pub(crate) use shrec::vec3::{cross, dot, sub, V3 as P3};
 
 #[inline]
 pub(crate) fn add_scaled(a: P3, s: f64, d: P3) -> P3 {
     [a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]
-}
-
-#[inline]
-pub(crate) fn dot(a: P3, b: P3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-pub(crate) fn cross(a: P3, b: P3) -> P3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 #[inline]
@@ -56,7 +37,7 @@ const DEGENERATE_AREA_RATIO: f64 = 1e-12;
 
 impl Triangle {
     pub fn new(a: P3, b: P3, c: P3) -> Self {
-        let normal2 = cross(sub(b, a), sub(c, a));
+        let normal2 = shrec::vec3::triangle_normal(a, b, c);
         let edges = [(a, b), (b, c), (c, a)];
         let longest = edges
             .iter()

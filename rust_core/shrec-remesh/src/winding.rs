@@ -16,7 +16,7 @@
 //! angles of single triangles. Only the sign of `|w| - 1/2` is used, and the
 //! first-order error at that ratio is a few percent, far from deciding it.
 
-use crate::geometry::{add_scaled, cross, dot, norm, sub, Triangle, P3};
+use crate::geometry::{add_scaled, dot, norm, sub, Triangle, P3};
 
 /// A cluster is approximated by its dipole when the query point is farther
 /// than this many cluster radii from the cluster's centre (Barill et al.'s
@@ -181,7 +181,7 @@ fn cluster(triangles: &[Triangle], ids: &[u32], first: u32, count: u32) -> Node 
     let mut area = 0.0;
     for &i in ids {
         let t = &triangles[i as usize];
-        let n = cross(sub(t.b, t.a), sub(t.c, t.a));
+        let n = t.normal2;
         let w = 0.5 * norm(n);
         let centroid = [
             (t.a[0] + t.b[0] + t.c[0]) / 3.0,

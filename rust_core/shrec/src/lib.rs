@@ -34,7 +34,7 @@ pub mod select;
 pub mod table;
 #[cfg(test)]
 mod test_meshes;
-mod vec3;
+pub mod vec3;
 pub mod volume;
 
 pub use blocks::{extract_blocked, BlockGradients, BlockParams, LayerSource, VolumeLayers};

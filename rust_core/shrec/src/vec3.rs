@@ -1,25 +1,26 @@
 //! The few 3-vector operations the geometric tests share, on plain arrays
-//! (the stages store points as `[f64; 3]`).
+//! (the stages store points as `[f64; 3]`); public for the crates built on
+//! the core, such as the remesher.
 
-pub(crate) type V3 = [f64; 3];
+pub type V3 = [f64; 3];
 
 #[inline]
-pub(crate) fn sub(a: V3, b: V3) -> V3 {
+pub fn sub(a: V3, b: V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 #[inline]
-pub(crate) fn add(a: V3, b: V3) -> V3 {
+pub fn add(a: V3, b: V3) -> V3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline]
-pub(crate) fn dot(a: V3, b: V3) -> f64 {
+pub fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline]
-pub(crate) fn cross(a: V3, b: V3) -> V3 {
+pub fn cross(a: V3, b: V3) -> V3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -29,7 +30,7 @@ pub(crate) fn cross(a: V3, b: V3) -> V3 {
 
 /// Area-weighted normal (b - a) x (c - a) of triangle (a, b, c).
 #[inline]
-pub(crate) fn triangle_normal(a: V3, b: V3, c: V3) -> V3 {
+pub fn triangle_normal(a: V3, b: V3, c: V3) -> V3 {
     cross(sub(b, a), sub(c, a))
 }
 
