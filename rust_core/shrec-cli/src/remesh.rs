@@ -37,7 +37,7 @@ pub struct RemeshArgs {
     #[arg(long)]
     pub ascii: bool,
     /// Half-width of the distance band in cubes (default: what the gradient neighbourhood
-    /// reads, 3.71 for k = 3).
+    /// reads, 3.71 for k = 3; with --ct, what the blur reads, 3.1 for --psf 0.7).
     #[arg(long)]
     pub band: Option<f64>,
     /// Also write the signed distance (NRRD, negative inside; the CT-like volume with --ct).
@@ -80,7 +80,10 @@ pub fn remesh(a: RemeshArgs) -> CmdResult {
             Some(s) => Resolution::VoxelSize(s),
             None => Resolution::Cubes(a.cubes.unwrap_or(DEFAULT_CUBES)),
         },
-        band_cubes: a.band,
+        // A CT-like volume needs true distances only as far as the blur
+        // reaches (3 sigma, plus the half cube of a voxel's partial volume);
+        // its gradients come from the scalars.
+        band_cubes: a.band.or(a.ct.then(|| (3.0 * a.psf + 1.0).max(2.0))),
         extract,
         ..RemeshParams::default()
     };

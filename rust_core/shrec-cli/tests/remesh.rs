@@ -157,6 +157,16 @@ fn a_tetrahedron_remeshes_and_bad_requests_say_why() {
         "{d:?}"
     );
 
+    // The same as a scan: blurred, noisy intensities and computed gradients.
+    let said = remesh(&good, &out, &["--cubes", "24", "--ct", "--seed", "3"]);
+    assert!(
+        said.contains("CT-like volume: psf 0.7 cubes, noise 0.01"),
+        "{said}"
+    );
+    let v = validity(&read_mesh(&out).unwrap());
+    assert!(v.triangles > 100, "{v:?}");
+    assert_eq!((v.boundary_edges, v.non_manifold_edges), (0, 0), "{v:?}");
+
     let fails = |args: &[&str]| {
         let o = shrec(args);
         assert!(!o.status.success(), "{args:?} should fail");
