@@ -104,13 +104,14 @@ pub fn remesh(a: RemeshArgs) -> CmdResult {
     let field = signed_distance(&surface, &grid, params.band(), &mut sink).map_err(fail)?;
     let d = &field.stats;
     say!(
-        "distance field: grid {:?}, spacing {}, band {:.2} cubes, {} band vertices, {} winding numbers, {:.3} s",
+        "distance field: grid {:?}, spacing {}, band {:.2} cubes, {} band vertices, {} winding numbers, {:.3} s (triangle scan {:.3} thread-seconds)",
         d.dims,
         grid.spacing()[0],
         d.band_cubes,
         d.band_vertices,
         d.winding_queries,
-        d.seconds
+        d.seconds,
+        d.scan_thread_seconds
     );
     let raw = |keys| WriteOptions {
         encoding: Encoding::Raw,

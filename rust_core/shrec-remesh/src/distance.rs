@@ -69,11 +69,14 @@ pub struct DistanceStats {
     pub band_cubes: f64,
     /// Vertices within the band (with a true distance).
     pub band_vertices: usize,
-    /// Winding numbers evaluated (band vertices and checked runs).
+    /// Winding numbers evaluated.
     pub winding_queries: usize,
     /// Vertices inside the solid.
     pub inside_vertices: usize,
     pub seconds: f64,
+    /// Time spent scanning triangles over their vertices (the distances),
+    /// summed over the threads.
+    pub scan_thread_seconds: f64,
 }
 
 /// A signed distance field and its gradients on one grid.
@@ -137,6 +140,7 @@ pub fn signed_distance(
         stats.band_vertices += o.band;
         stats.winding_queries += o.queries;
         stats.inside_vertices += o.inside;
+        stats.scan_thread_seconds += o.scan_seconds;
         bricks.extend(o.bricks);
         grads.extend(o.gradients);
     }
@@ -323,7 +327,7 @@ impl DisjointSets {
     }
 }
 
-/// Which side a vertex is on, and for band vertices how far.
+/// Which side of the surface a vertex is on.
 #[derive(Clone, Copy, PartialEq)]
 enum Side {
     Outside,
@@ -345,6 +349,7 @@ struct SlabOut {
     band: usize,
     queries: usize,
     inside: usize,
+    scan_seconds: f64,
 }
 
 impl Context<'_> {
@@ -366,9 +371,11 @@ impl Context<'_> {
         let own = (k0 - e0) * layer..(k0 - e0 + own_layers) * layer;
         // Squared distance and triangle of the closest triangle so far.
         let mut best = vec![(f64::INFINITY, u32::MAX); layers * layer];
+        let scan = Instant::now();
         for &t in self.buckets.of(s) {
             self.scan_triangle(t, e0, layers, &mut best);
         }
+        let scan_seconds = scan.elapsed().as_secs_f64();
         let band2 = self.band * self.band;
         let mut out = SlabOut {
             bricks: Vec::new(),
@@ -376,6 +383,7 @@ impl Context<'_> {
             band: 0,
             queries: 0,
             inside: 0,
+            scan_seconds,
         };
         // Distance and closest surface point of each band vertex; infinite
         // distance outside the band.
