@@ -532,6 +532,49 @@ impl Context<'_> {
     /// closer than the best so far.
     fn scan_triangle(&self, t: u32, k0: usize, layers: usize, best: &mut [(f64, u32)]) {
         let tri = &self.surface.triangles[t as usize];
+        let [nx, ny, _] = self.grid.dims();
+        let o = self.grid.origin();
+        let hs = self.grid.spacing();
+        let band2 = self.band * self.band;
+        let plane = tri.has_area().then(|| {
+            let n = tri.normal2.map(|x| x / norm(tri.normal2));
+            (n, dot(n, tri.a))
+        });
+        self.for_each_row_reach(t, k0, layers, |row, i0, i1| {
+            let (j, k) = (row % ny, k0 + row / ny);
+            let (y, z) = (o[1] + j as f64 * hs[1], o[2] + k as f64 * hs[2]);
+            for i in i0..=i1 {
+                let p = [o[0] + i as f64 * hs[0], y, z];
+                let cell = &mut best[row * nx + i];
+                // No triangle is nearer than its plane: most vertices
+                // already have a nearer triangle and skip the closest
+                // point.
+                if let Some((n, c)) = plane {
+                    let off = dot(n, p) - c;
+                    if off * off > cell.0 {
+                        continue;
+                    }
+                }
+                let d2 = tri.dist2(p);
+                if d2 <= band2 && d2 < cell.0 {
+                    *cell = (d2, t);
+                }
+            }
+        });
+    }
+
+    /// For each row (index `(k - k0) ny + j` within the slab's layers
+    /// `k0..k0 + layers`) that triangle `t`'s band reaches, `f(row, i0, i1)`
+    /// with the vertices `i0..=i1` of the row that may be within the band
+    /// of it (a superset: the caller measures).
+    fn for_each_row_reach(
+        &self,
+        t: u32,
+        k0: usize,
+        layers: usize,
+        mut f: impl FnMut(usize, usize, usize),
+    ) {
+        let tri = &self.surface.triangles[t as usize];
         let [nx, ny, nz] = self.grid.dims();
         let o = self.grid.origin();
         let hs = self.grid.spacing();
@@ -556,27 +599,60 @@ impl Context<'_> {
             let n = tri.normal2.map(|x| x / norm(tri.normal2));
             (n, dot(n, tri.a))
         });
-        let band2 = r * r;
         let whole = Polygon::of(tri);
+        // Clipping pays for itself only on triangles wider than the band;
+        // a smaller one is bounded well enough by its bounding sphere.
+        let clip = (0..3).any(|a| hi[a] - lo[a] > 3.0 * r);
+        let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+        let reach = r + [tri.a, tri.b, tri.c]
+            .iter()
+            .map(|q| norm(sub(*q, centre)))
+            .fold(0.0, f64::max);
         for k in ks..=ke {
             let z = o[2] + k as f64 * hs[2];
+            let dz = z - centre[2];
+            let left = reach * reach - dz * dz;
+            if left < 0.0 {
+                continue;
+            }
             // A vertex within r of the triangle has its closest point within
             // r of it along every axis: in the part of the triangle between
             // the planes z -+ r (and then y -+ r), whose extent plus r bounds
             // the vertex along the remaining axes.
             let layer = whole.clip(2, z - r, z + r);
-            let Some((ylo, yhi)) = layer.extent(1) else {
-                continue;
-            };
-            let (jl, Some(jh)) = layer_range(ylo - r, yhi + r, o[1], hs[1], ny) else {
-                continue;
+            let (jl, jh) = if clip {
+                let Some((ylo, yhi)) = layer.extent(1) else {
+                    continue;
+                };
+                let (jl, Some(jh)) = layer_range(ylo - r, yhi + r, o[1], hs[1], ny) else {
+                    continue;
+                };
+                (jl, jh)
+            } else {
+                let w = left.sqrt();
+                let (jl, Some(jh)) = layer_range(centre[1] - w, centre[1] + w, o[1], hs[1], ny)
+                else {
+                    continue;
+                };
+                (jl, jh)
             };
             for j in jl.max(ja)..=jh.min(jb) {
                 let y = o[1] + j as f64 * hs[1];
-                let Some((xlo, xhi)) = layer.clip(1, y - r, y + r).extent(0) else {
+                let dy = y - centre[1];
+                let rest2 = left - dy * dy;
+                if rest2 < 0.0 {
                     continue;
+                }
+                let (xlo, xhi) = if clip {
+                    let Some(e) = layer.clip(1, y - r, y + r).extent(0) else {
+                        continue;
+                    };
+                    (e.0 - r, e.1 + r)
+                } else {
+                    let w = rest2.sqrt();
+                    (centre[0] - w, centre[0] + w)
                 };
-                let (xa, Some(xb)) = layer_range(xlo - r, xhi + r, o[0], hs[0], nx) else {
+                let (xa, Some(xb)) = layer_range(xlo, xhi, o[0], hs[0], nx) else {
                     continue;
                 };
                 let (mut i0, mut i1) = (ia.max(xa), ib.min(xb));
@@ -597,24 +673,7 @@ impl Context<'_> {
                 if i0 > i1 {
                     continue;
                 }
-                let row = ((k - k0) * ny + j) * nx;
-                for i in i0..=i1 {
-                    let p = [o[0] + i as f64 * hs[0], y, z];
-                    let cell = &mut best[row + i];
-                    // No triangle is nearer than its plane: most vertices
-                    // already have a nearer triangle and skip the closest
-                    // point.
-                    if let Some((n, c)) = plane {
-                        let off = dot(n, p) - c;
-                        if off * off > cell.0 {
-                            continue;
-                        }
-                    }
-                    let d2 = tri.dist2(p);
-                    if d2 <= band2 && d2 < cell.0 {
-                        *cell = (d2, t);
-                    }
-                }
+                f((k - k0) * ny + j, i0, i1);
             }
         }
     }
