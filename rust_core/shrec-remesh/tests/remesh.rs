@@ -91,3 +91,25 @@ fn the_same_mesh_comes_out_for_one_two_and_four_threads() {
     assert_eq!(run(2), one);
     assert_eq!(run(4), one);
 }
+
+#[test]
+fn random_turned_boxes_come_back_closed_with_their_eight_corners() {
+    // Boxes whose shortest side spans at least 8 cubes, in random
+    // orientations: none of them may lose or gain a corner.
+    let mut rng = shrec_eval::families::rng::SplitMix64::new(2026);
+    for case in 0..12 {
+        let half = [0, 1, 2].map(|_| rng.f64_in(0.35, 1.0));
+        let axis = [0, 1, 2].map(|_| rng.f64_in(-1.0, 1.0));
+        let angle = rng.f64_in(0.0, std::f64::consts::PI);
+        let input = common::turned_box_about(half, axis, angle);
+        let out = remesh(&input, &params(40), &mut NoProgress).unwrap();
+        let mesh = &out.extraction.mesh;
+        assert_closed_manifold(mesh);
+        let d = degree_test(mesh, SHARP_DIHEDRAL_DEG);
+        assert_eq!(
+            (d.vertices_degree_not_2, d.vertices_degree_3),
+            (8, 8),
+            "case {case}: half {half:?}, axis {axis:?}, angle {angle}: {d:?}"
+        );
+    }
+}

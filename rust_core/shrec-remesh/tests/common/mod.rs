@@ -18,13 +18,17 @@ fn rotate(p: [f64; 3], u: [f64; 3], angle: f64) -> [f64; 3] {
 /// its faces is aligned with the grid, triangles counter-clockwise outside.
 pub fn turned_box(half: [f64; 3]) -> Mesh {
     let n = 1.0f64 / 3f64.sqrt();
-    let axis = [n, 2.0 * n / 5f64.sqrt(), n / 5f64.sqrt()];
+    turned_box_about(half, [n, 2.0 * n / 5f64.sqrt(), n / 5f64.sqrt()], 0.7)
+}
+
+/// A box of half-sides `half` turned by `angle` radians about `axis`.
+pub fn turned_box_about(half: [f64; 3], axis: [f64; 3], angle: f64) -> Mesh {
     let len = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
     let axis = axis.map(|x| x / len);
     let mut positions = Vec::new();
     for k in 0..8 {
         let p = [0, 1, 2].map(|a| if k >> a & 1 == 1 { half[a] } else { -half[a] });
-        positions.push(rotate(p, axis, 0.7).map(|x| x as f32));
+        positions.push(rotate(p, axis, angle).map(|x| x as f32));
     }
     // Corner k has bit a set when it is on the + side of axis a.
     let quads = [
