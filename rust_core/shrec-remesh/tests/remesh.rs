@@ -96,8 +96,13 @@ fn the_same_mesh_comes_out_for_one_two_and_four_threads() {
 fn random_turned_boxes_come_back_closed_with_their_eight_corners() {
     // Boxes whose shortest side spans at least 8 cubes, in random
     // orientations: none of them may lose or gain a corner.
+    // SHREC_REMESH_CASES=200 runs more than the 12 of CI.
+    let cases = std::env::var("SHREC_REMESH_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
     let mut rng = shrec_eval::families::rng::SplitMix64::new(2026);
-    for case in 0..12 {
+    for case in 0..cases {
         let half = [0, 1, 2].map(|_| rng.f64_in(0.35, 1.0));
         let axis = [0, 1, 2].map(|_| rng.f64_in(-1.0, 1.0));
         let angle = rng.f64_in(0.0, std::f64::consts::PI);
