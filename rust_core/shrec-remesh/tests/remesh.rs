@@ -118,3 +118,61 @@ fn random_turned_boxes_come_back_closed_with_their_eight_corners() {
         );
     }
 }
+
+#[test]
+fn two_overlapping_boxes_in_one_mesh_come_back_as_their_union() {
+    // Two closed shells that cut through each other: a self-intersecting
+    // mesh whose winding number is 2 where they overlap.
+    let (ha, ua, ta) = ([1.0, 0.6, 0.5], [0.3, 0.5, 0.8], 0.4);
+    let (hb, ub, tb) = ([0.5, 0.9, 0.7], [0.9, 0.1, 0.4], 1.1);
+    let shift = [0.6, 0.3, -0.2];
+    let a = common::turned_box_about(ha, ua, ta);
+    let b = common::turned_box_about(hb, ub, tb);
+    let mut input = a.clone();
+    input.positions.extend(
+        b.positions
+            .iter()
+            .map(|p| [0, 1, 2].map(|k| p[k] + shift[k] as f32)),
+    );
+    input
+        .triangles
+        .extend(b.triangles.iter().map(|t| t.map(|v| v + 8)));
+    let out = remesh(&input, &params(48), &mut NoProgress).unwrap();
+    let mesh = &out.extraction.mesh;
+    assert_closed_manifold(mesh);
+    let volume = shrec_eval::metrics::evaluate(mesh, None, &Default::default())
+        .enclosed_volume
+        .unwrap();
+    // The union's volume and the overlap's, by counting the points of a
+    // fine lattice in either box (a point is in a turned box when turning
+    // it back puts it within the half-sides).
+    let inside = |p: [f64; 3], half: [f64; 3], u: [f64; 3], t: f64| {
+        let len = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        let q = common::rotate(p, u.map(|x| x / len), -t);
+        (0..3).all(|k| q[k].abs() <= half[k])
+    };
+    let (n, side) = (160, 4.0);
+    let step = side / n as f64;
+    let (mut union, mut both) = (0usize, 0usize);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let p = [i, j, k].map(|c| -0.5 * side + (c as f64 + 0.5) * step);
+                let pb = [0, 1, 2].map(|c| p[c] - shift[c]);
+                let (ia, ib) = (inside(p, ha, ua, ta), inside(pb, hb, ub, tb));
+                union += usize::from(ia || ib);
+                both += usize::from(ia && ib);
+            }
+        }
+    }
+    let cell = step * step * step;
+    let (union, overlap) = (union as f64 * cell, both as f64 * cell);
+    assert!(
+        overlap > 0.1 * union,
+        "the boxes must overlap: {overlap} of {union}"
+    );
+    assert!(
+        (volume - union).abs() < 0.02 * union,
+        "{volume} against the union's {union} (overlap {overlap})"
+    );
+}

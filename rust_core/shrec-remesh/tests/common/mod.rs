@@ -3,7 +3,7 @@
 use shrec::Mesh;
 
 /// Rotation by `angle` radians about the unit axis `u`.
-fn rotate(p: [f64; 3], u: [f64; 3], angle: f64) -> [f64; 3] {
+pub fn rotate(p: [f64; 3], u: [f64; 3], angle: f64) -> [f64; 3] {
     let (s, c) = angle.sin_cos();
     let d = u[0] * p[0] + u[1] * p[1] + u[2] * p[2];
     let x = [
