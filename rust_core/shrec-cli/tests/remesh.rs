@@ -15,10 +15,10 @@ use std::process::{Command, Output};
 const CUBES: &str = "200";
 
 /// The meshes whose sharp-edge graph comes back at 200 cubes with exactly
-/// the input's number of vertices of degree other than 2. The others have
-/// features within about two cubes (rotor's and turbine's blades are 2 to 3
-/// cubes thick, blade is an open sheet one cube thick); docs/remesh.md
-/// reports them.
+/// the input's number of vertices of degree other than 2. docs/remesh.md
+/// reports the others: thin parts (rotor's blades, blade's open sheet),
+/// creases within 2 degrees of the test's threshold (turbine,
+/// couplingdown), and a sharp chain broken once (oblong, tripod).
 const SAME_CORNERS: [&str; 9] = [
     "fandisk", "anchor", "joint", "pinion", "part", "spool", "cross", "dragknob", "itemb",
 ];
