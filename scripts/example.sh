@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the example needs, builds shrec, generates a TwoCubes volume
 # with exact gradients and its ideal mesh, extracts it with SHREC and two
-# baselines and prints the quality figures of each mesh.
+# baselines, rebuilds the ideal mesh with shrec remesh, and prints the
+# quality figures of each mesh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
@@ -18,4 +19,8 @@ for m in shrec dualmc mc; do
   $shrec extract "$out/twocubes.nrrd" --grad "$out/twocubes-grad.nrrd" --method $m -o "$out/twocubes-$m.ply"
   $shrec eval "$out/twocubes-$m.ply" --ideal "$out/twocubes-ideal.ply" --volume "$out/twocubes.nrrd"
 done
+# The ideal mesh rebuilt through its signed distance (shrec remesh), judged
+# against itself: the remeshing path on the same part.
+$shrec remesh "$out/twocubes-ideal.ply" --cubes 150 -o "$out/twocubes-remeshed.ply"
+$shrec eval "$out/twocubes-remeshed.ply" --ideal "$out/twocubes-ideal.ply"
 echo "meshes written to $out/"
