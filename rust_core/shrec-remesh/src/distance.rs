@@ -540,15 +540,28 @@ impl Context<'_> {
             let n = tri.normal2.map(|x| x / norm(tri.normal2));
             (n, dot(n, tri.a))
         });
+        let centre = [0, 1, 2].map(|a| (tri.a[a] + tri.b[a] + tri.c[a]) / 3.0);
+        let radius = [tri.a, tri.b, tri.c]
+            .iter()
+            .map(|q| norm(sub(*q, centre)))
+            .fold(0.0, f64::max);
         self.for_each_row_reach(t, k0, layers, |row, i0, i1| {
             let (j, k) = (row % ny, k0 + row / ny);
             let (y, z) = (o[1] + j as f64 * hs[1], o[2] + k as f64 * hs[2]);
+            let (dy, dz) = (y - centre[1], z - centre[2]);
             for i in i0..=i1 {
                 let p = [o[0] + i as f64 * hs[0], y, z];
                 let cell = &mut best[row * nx + i];
-                // No triangle is nearer than its plane: most vertices
-                // already have a nearer triangle and skip the closest
-                // point.
+                // No triangle is nearer than its bounding sphere or its
+                // plane: most vertices already have a nearer triangle and
+                // skip the closest point. The sphere rejects the triangles
+                // off to the side in a fine mesh, whose planes are all
+                // about as near as the nearest triangle.
+                let dx = p[0] - centre[0];
+                let reach = cell.0.sqrt() + radius;
+                if dx * dx + dy * dy + dz * dz > reach * reach {
+                    continue;
+                }
                 if let Some((n, c)) = plane {
                     let off = dot(n, p) - c;
                     if off * off > cell.0 {
