@@ -30,19 +30,24 @@ fn assert_closed_manifold(mesh: &Mesh) {
     );
 }
 
-#[test]
-fn a_turned_box_comes_back_closed_with_its_eight_corners() {
-    let input = common::turned_box([1.0, 0.8, 0.6]);
-    let out = remesh(&input, &params(40), &mut NoProgress).unwrap();
-    let mesh = &out.extraction.mesh;
+/// A box's rebuilt mesh: closed and manifold, its sharp-edge graph with
+/// exactly the box's 8 corners, each of degree 3.
+fn assert_box(mesh: &Mesh, what: &str) {
     assert_closed_manifold(mesh);
     let d = degree_test(mesh, SHARP_DIHEDRAL_DEG);
     assert_eq!(
         (d.vertices_degree_not_2, d.vertices_degree_3),
         (8, 8),
-        "{d:?}"
+        "{what}: {d:?}"
     );
-    assert!(d.sharp_edges > 0);
+    assert!(d.sharp_edges >= 12, "{what}: {d:?}");
+}
+
+#[test]
+fn a_turned_box_comes_back_closed_with_its_eight_corners() {
+    let input = common::turned_box([1.0, 0.8, 0.6]);
+    let out = remesh(&input, &params(40), &mut NoProgress).unwrap();
+    assert_box(&out.extraction.mesh, "turned box");
     assert_eq!(out.input.boundary_edges, 0);
     assert!(out.distance.band_vertices > 0);
 }
@@ -108,14 +113,8 @@ fn random_turned_boxes_come_back_closed_with_their_eight_corners() {
         let angle = rng.f64_in(0.0, std::f64::consts::PI);
         let input = common::turned_box_about(half, axis, angle);
         let out = remesh(&input, &params(40), &mut NoProgress).unwrap();
-        let mesh = &out.extraction.mesh;
-        assert_closed_manifold(mesh);
-        let d = degree_test(mesh, SHARP_DIHEDRAL_DEG);
-        assert_eq!(
-            (d.vertices_degree_not_2, d.vertices_degree_3),
-            (8, 8),
-            "case {case}: half {half:?}, axis {axis:?}, angle {angle}: {d:?}"
-        );
+        let what = format!("case {case}: half {half:?}, axis {axis:?}, angle {angle}");
+        assert_box(&out.extraction.mesh, &what);
     }
 }
 
