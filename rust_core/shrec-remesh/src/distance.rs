@@ -536,15 +536,7 @@ impl Context<'_> {
         let o = self.grid.origin();
         let hs = self.grid.spacing();
         let band2 = self.band * self.band;
-        let plane = tri.has_area().then(|| {
-            let n = tri.normal2.map(|x| x / norm(tri.normal2));
-            (n, dot(n, tri.a))
-        });
-        let centre = [0, 1, 2].map(|a| (tri.a[a] + tri.b[a] + tri.c[a]) / 3.0);
-        let radius = [tri.a, tri.b, tri.c]
-            .iter()
-            .map(|q| norm(sub(*q, centre)))
-            .fold(0.0, f64::max);
+        let (centre, radius) = (tri.centre, tri.radius);
         self.for_each_row_reach(t, k0, layers, |row, i0, i1| {
             let (j, k) = (row % ny, k0 + row / ny);
             let (y, z) = (o[1] + j as f64 * hs[1], o[2] + k as f64 * hs[2]);
@@ -562,7 +554,7 @@ impl Context<'_> {
                 if dx * dx + dy * dy + dz * dz > reach * reach {
                     continue;
                 }
-                if let Some((n, c)) = plane {
+                if let Some((n, c)) = tri.plane {
                     let off = dot(n, p) - c;
                     if off * off > cell.0 {
                         continue;
@@ -608,19 +600,12 @@ impl Context<'_> {
             return;
         }
         // The plane's slab |n.p - c| <= r bounds each row further.
-        let plane = tri.has_area().then(|| {
-            let n = tri.normal2.map(|x| x / norm(tri.normal2));
-            (n, dot(n, tri.a))
-        });
+        let plane = tri.plane;
         let whole = Polygon::of(tri);
         // Clipping pays for itself only on triangles wider than the band;
         // a smaller one is bounded well enough by its bounding sphere.
         let clip = (0..3).any(|a| hi[a] - lo[a] > 3.0 * r);
-        let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-        let reach = r + [tri.a, tri.b, tri.c]
-            .iter()
-            .map(|q| norm(sub(*q, centre)))
-            .fold(0.0, f64::max);
+        let (centre, reach) = (tri.centre, r + tri.radius);
         for k in ks..=ke {
             let z = o[2] + k as f64 * hs[2];
             let dz = z - centre[2];

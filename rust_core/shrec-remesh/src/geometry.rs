@@ -28,6 +28,13 @@ pub(crate) struct Triangle {
     pub normal2: P3,
     /// For a degenerate triangle, its longest edge as `a + t (b - a)`.
     segment: Option<(P3, P3)>,
+    /// The centroid and the largest distance from it to a corner: a ball
+    /// holding the triangle.
+    pub centre: P3,
+    pub radius: f64,
+    /// For a triangle with an area, its unit normal `n` and `n . a`: no
+    /// point is nearer to it than to this plane.
+    pub plane: Option<(P3, f64)>,
 }
 
 /// Below this ratio of area to squared longest edge a triangle is taken as
@@ -49,12 +56,24 @@ impl Triangle {
         let l2 = dot(sub(longest.1, longest.0), sub(longest.1, longest.0));
         let segment = (norm(normal2) <= DEGENERATE_AREA_RATIO * l2 || l2 == 0.0)
             .then_some((longest.0, sub(longest.1, longest.0)));
+        let centre = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+        let radius = [a, b, c]
+            .iter()
+            .map(|q| norm(sub(*q, centre)))
+            .fold(0.0, f64::max);
+        let plane = segment.is_none().then(|| {
+            let n = normal2.map(|x| x / norm(normal2));
+            (n, dot(n, a))
+        });
         Self {
             a,
             b,
             c,
             normal2,
             segment,
+            centre,
+            radius,
+            plane,
         }
     }
 

@@ -54,16 +54,7 @@ impl WindingTree {
     /// deterministic: splits at the median centroid along the cluster's
     /// longest axis, ties broken by the triangle's index.
     pub(crate) fn new(triangles: &[Triangle]) -> Self {
-        let centroids: Vec<P3> = triangles
-            .iter()
-            .map(|t| {
-                [
-                    (t.a[0] + t.b[0] + t.c[0]) / 3.0,
-                    (t.a[1] + t.b[1] + t.c[1]) / 3.0,
-                    (t.a[2] + t.b[2] + t.c[2]) / 3.0,
-                ]
-            })
-            .collect();
+        let centroids: Vec<P3> = triangles.iter().map(|t| t.centre).collect();
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_SIZE + 1);
         nodes.push(placeholder());
@@ -183,14 +174,9 @@ fn cluster(triangles: &[Triangle], ids: &[u32], first: u32, count: u32) -> Node 
         let t = &triangles[i as usize];
         let n = t.normal2;
         let w = 0.5 * norm(n);
-        let centroid = [
-            (t.a[0] + t.b[0] + t.c[0]) / 3.0,
-            (t.a[1] + t.b[1] + t.c[1]) / 3.0,
-            (t.a[2] + t.b[2] + t.c[2]) / 3.0,
-        ];
         dipole = add_scaled(dipole, 0.5, n);
-        weighted = add_scaled(weighted, w, centroid);
-        plain = add_scaled(plain, 1.0, centroid);
+        weighted = add_scaled(weighted, w, t.centre);
+        plain = add_scaled(plain, 1.0, t.centre);
         area += w;
     }
     // A cluster of degenerate triangles has no area to weigh by.
