@@ -11,6 +11,9 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   # libcgal-demo: the sharp CAD meshes (fandisk, anchor, ...) that
   # rust_core/shrec-cli/tests/remesh.rs rebuilds, which must not skip here.
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libcgal-demo >/dev/null
+  # The C ABI's tests (ctest): CMake, pytest and numpy for the ctypes test
+  # (Debian's python, /usr/bin/python3), valgrind for the memory checks.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends cmake python3-pytest python3-numpy valgrind >/dev/null
   export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
 fi
 if [ -f /usr/share/doc/libcgal-dev/data.tar.gz ]; then
@@ -28,3 +31,18 @@ status=${PIPESTATUS[0]}
 [ "$status" = 0 ] || exit "$status"
 # One line over all test binaries, in the plain form CI reads.
 awk '/^test result:/ { p += $4; f += $6; i += $8 } END { printf "cargo total: %d passed, %d failed, %d skipped\n", p, f, i }' target/cargo-test.log
+echo "== ctest (C ABI from C, C++ and Python)"
+build=target/cmake-build
+if ! { cmake -S . -B "$build" -DPython3_EXECUTABLE=/usr/bin/python3 &&
+  cmake --build "$build" -j "$(nproc)"; } >target/cmake-build.log 2>&1; then
+  tail -60 target/cmake-build.log
+  echo "cmake build failed (whole log: target/cmake-build.log)"
+  exit 1
+fi
+set +e
+ctest --test-dir "$build" --output-on-failure 2>&1 | tee target/ctest.log
+status=${PIPESTATUS[0]}
+set -e
+# pytest runs inside ctest; its own summary line, as it printed it.
+grep -hE "^[0-9]+ (passed|failed)" "$build/Testing/Temporary/LastTest.log" | sed 's/^/pytest: /' || true
+exit "$status"

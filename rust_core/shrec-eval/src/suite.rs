@@ -11,9 +11,7 @@ use shrec::gradient::{central_differences, reliable_gradients_for_extraction, Re
 use shrec::{extract, Gradients, Method, NoProgress, Params};
 use std::time::Instant;
 
-/// The neighbourhood k for computed gradients when a source does not name
-/// one (section 11: "k = 7 or 9" for gradients computed from the scalars).
-pub const DEFAULT_COMPUTED_NEIGHBOURHOOD: usize = 7;
+pub use shrec::gradient::DEFAULT_COMPUTED_NEIGHBOURHOOD;
 
 /// Where the gradients of a run come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -8,6 +8,6 @@ pub use estimate::{
     reliable_gradients_near, ReliabilityTest, ReliableParams,
 };
 pub use select::{
-    check_neighbourhood, plane_at, GradientPlane, GradientSelector, EXACT_GRADIENT_NEIGHBOURHOOD,
-    PLANE_BOX_HALF_WIDTH,
+    check_neighbourhood, plane_at, GradientPlane, GradientSelector, DEFAULT_COMPUTED_NEIGHBOURHOOD,
+    EXACT_GRADIENT_NEIGHBOURHOOD, PLANE_BOX_HALF_WIDTH,
 };

@@ -51,6 +51,10 @@ use crate::volume::{Gradients, Volume};
 /// gradients are provided at each grid vertex, then k should equal 3").
 pub const EXACT_GRADIENT_NEIGHBOURHOOD: usize = 3;
 
+/// The neighbourhood size for gradients computed from the scalars when a
+/// caller does not name one (section 11: "k = 7 or 9").
+pub const DEFAULT_COMPUTED_NEIGHBOURHOOD: usize = 7;
+
 /// Half the edge length of the box a plane must meet, in unit-grid units:
 /// the cube (edge 1) enlarged by 0.5 on each side is the 2 x 2 x 2 box of
 /// section 9.

@@ -1,0 +1,55 @@
+# Builds the Rust libraries once through cargo and the C/C++ tests and hosts
+# on top of them; `ctest` runs the host-side tests.
+#
+#   cmake -S . -B build && cmake --build build && ctest --test-dir build
+cmake_minimum_required(VERSION 3.19)
+project(shrec C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(Threads REQUIRED)
+enable_testing()
+
+# One cargo target directory for every host, so Rust is compiled once.
+set(SHREC_CARGO_TARGET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/target" CACHE PATH
+    "cargo target directory shared by the Rust libraries of every host")
+find_program(SHREC_CARGO cargo HINTS "$ENV{HOME}/.cargo/bin" REQUIRED)
+set(SHREC_RUST_OUT "${SHREC_CARGO_TARGET_DIR}/release")
+set(SHREC_FFI_STATIC "${SHREC_RUST_OUT}/libshrec_ffi.a")
+set(SHREC_FFI_SHARED "${SHREC_RUST_OUT}/libshrec_ffi.so")
+set(SHREC_CLI "${SHREC_RUST_OUT}/shrec")
+
+# Always run: cargo itself knows whether anything changed.
+add_custom_target(shrec_rust ALL
+  COMMAND ${CMAKE_COMMAND} -E env CARGO_TARGET_DIR=${SHREC_CARGO_TARGET_DIR}
+          ${SHREC_CARGO} build --release -p shrec-ffi -p shrec-cli
+  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+  BYPRODUCTS "${SHREC_FFI_STATIC}" "${SHREC_FFI_SHARED}" "${SHREC_CLI}"
+  COMMENT "cargo build --release -p shrec-ffi -p shrec-cli"
+  USES_TERMINAL)
+
+set(SHREC_FFI_INCLUDES
+  "${CMAKE_CURRENT_SOURCE_DIR}/rust_core/shrec-ffi/include"  # shrec.h, shrec/shrec.hpp
+  "${CMAKE_CURRENT_SOURCE_DIR}/rust_core"                    # shrec-ffi/include/shrec/progress.h
+  "${SHREC_CARGO_TARGET_DIR}/cxxbridge")                     # rust/cxx.h, shrec-ffi/src/bridge.rs.h
+
+# shrec::ffi: the staticlib, for C++ host plugins. --exclude-libs keeps the
+# archive's symbols (Rust's std among them) out of the plugin's dynamic
+# symbol table, so two Rust libraries in one host process cannot clash.
+add_library(shrec::ffi STATIC IMPORTED GLOBAL)
+set_target_properties(shrec::ffi PROPERTIES
+  IMPORTED_LOCATION "${SHREC_FFI_STATIC}"
+  INTERFACE_INCLUDE_DIRECTORIES "${SHREC_FFI_INCLUDES}"
+  INTERFACE_LINK_LIBRARIES "Threads::Threads;${CMAKE_DL_LIBS};m"
+  INTERFACE_LINK_OPTIONS "LINKER:--exclude-libs,libshrec_ffi.a")
+add_dependencies(shrec::ffi shrec_rust)
+
+# shrec::ffi_shared: the cdylib, for C programs and ctypes.
+add_library(shrec::ffi_shared SHARED IMPORTED GLOBAL)
+set_target_properties(shrec::ffi_shared PROPERTIES
+  IMPORTED_LOCATION "${SHREC_FFI_SHARED}"
+  IMPORTED_NO_SONAME ON
+  INTERFACE_INCLUDE_DIRECTORIES "${SHREC_FFI_INCLUDES}")
+add_dependencies(shrec::ffi_shared shrec_rust)
+
+add_subdirectory(tests)

@@ -1,0 +1,193 @@
+//! The two runs every API offers, in safe Rust: extraction from a borrowed
+//! volume and remeshing of a borrowed triangle mesh.
+
+use crate::error::FfiError;
+use crate::input::{to_gradients, to_mesh, VolumeInput};
+use crate::options::{
+    core_params, ExtractOptions, GradientSource, RemeshOptions, DEFAULT_REMESH_CUBES,
+};
+use serde_json::json;
+use shrec::gradient::{
+    central_differences, reliable_gradients_for_extraction, ReliableParams,
+    DEFAULT_COMPUTED_NEIGHBOURHOOD, EXACT_GRADIENT_NEIGHBOURHOOD,
+};
+use shrec::{Mesh, Progress};
+use shrec_remesh::{RemeshParams, Resolution};
+
+/// What a successful run hands back: the mesh and its statistics.
+#[derive(Debug, Clone)]
+pub struct Output {
+    pub mesh: Mesh,
+    pub stats: serde_json::Value,
+}
+
+impl Output {
+    /// The feature kind of every vertex (0 smooth, 1 edge, 2 corner); 0 where
+    /// the method does not know them.
+    pub fn feature_kinds(&self) -> Vec<u8> {
+        match &self.mesh.feature_kind {
+            Some(k) => k.iter().map(|&k| k as u8).collect(),
+            None => vec![0; self.mesh.num_vertices()],
+        }
+    }
+}
+
+/// A progress sink that panics when a chosen stage is reported, so tests can
+/// check that a panic deep inside the core's stack never reaches the host.
+struct PanicAt<'a> {
+    inner: &'a mut dyn Progress,
+    stage: Option<&'a str>,
+}
+
+impl Progress for PanicAt<'_> {
+    fn report(&mut self, stage: &str, fraction: f64) -> bool {
+        if self.stage == Some(stage) {
+            panic!("deliberate panic at stage \"{stage}\" (debug_panic_at_stage)");
+        }
+        self.inner.report(stage, fraction)
+    }
+}
+
+/// A remesh's reports on one scale: the distance field is the first half,
+/// the extraction the second (they take about the same time).
+struct RemeshProgress<'a> {
+    inner: &'a mut dyn Progress,
+}
+
+/// The stage the remesher reports while it samples the distance field.
+const DISTANCE_STAGE: &str = "distance field";
+
+impl Progress for RemeshProgress<'_> {
+    fn report(&mut self, stage: &str, fraction: f64) -> bool {
+        let f = fraction.clamp(0.0, 1.0) / 2.0;
+        let f = if stage == DISTANCE_STAGE { f } else { 0.5 + f };
+        self.inner.report(stage, f)
+    }
+}
+
+fn report(progress: &mut dyn Progress, stage: &str, fraction: f64) -> Result<(), FfiError> {
+    if progress.report(stage, fraction) {
+        Ok(())
+    } else {
+        Err(FfiError::cancelled())
+    }
+}
+
+/// Extract the isosurface of `volume`, with the host's gradients (three
+/// `f32` per vertex) or gradients computed from the scalars.
+pub fn extract(
+    volume: &VolumeInput,
+    gradients: Option<&[f32]>,
+    options: &ExtractOptions,
+    progress: &mut dyn Progress,
+) -> Result<Output, FfiError> {
+    let mut progress = PanicAt {
+        inner: progress,
+        stage: options.debug_panic_at_stage.as_deref(),
+    };
+    let progress: &mut dyn Progress = &mut progress;
+    let source = match (options.gradients, gradients) {
+        (GradientSource::Auto, Some(_)) => GradientSource::Input,
+        (GradientSource::Auto, None) => GradientSource::Reliable,
+        (GradientSource::Input, None) => {
+            return Err(FfiError::invalid(
+                "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
+            ))
+        }
+        (s, _) => s,
+    };
+    let volume_data = volume.to_volume()?;
+    let grid = *volume_data.grid();
+    let (lo, hi) = volume_data.range()?;
+    let isovalue = options
+        .isovalue
+        .unwrap_or((f64::from(lo) + f64::from(hi)) / 2.0);
+    let mut params = core_params(&options.params)?;
+    params.isovalue = isovalue;
+    params.method = options.method;
+    params.inside = options.inside;
+    params.isovert.neighbourhood = options.neighbourhood.unwrap_or(match source {
+        GradientSource::Input => EXACT_GRADIENT_NEIGHBOURHOOD,
+        _ => DEFAULT_COMPUTED_NEIGHBOURHOOD,
+    });
+    if let Some(t) = options.singular_value_threshold {
+        params.isovert.singular_value_threshold = t;
+    }
+    let gradients = if !options.method.needs_gradients() {
+        None
+    } else {
+        report(progress, "gradients", 0.0)?;
+        Some(match (source, gradients) {
+            (GradientSource::Input, Some(g)) => to_gradients(&grid, g)?,
+            (GradientSource::Central, _) => central_differences(&volume_data),
+            _ => reliable_gradients_for_extraction(
+                &volume_data,
+                &ReliableParams::default(),
+                isovalue,
+                params.isovert.neighbourhood,
+            ),
+        })
+    };
+    let extraction = shrec::extract(&volume_data, gradients.as_ref(), &params, progress)?;
+    let stats = json!({
+        "isovalue": isovalue,
+        "gradients": source,
+        "neighbourhood": params.isovert.neighbourhood,
+        "extraction": extraction.stats,
+    });
+    Ok(Output {
+        mesh: extraction.mesh,
+        stats,
+    })
+}
+
+/// Rebuild a triangle mesh (three `f32` per vertex, three indices per
+/// triangle) through its signed distance, as `shrec remesh` does.
+pub fn remesh(
+    positions: &[f32],
+    triangles: &[u32],
+    options: &RemeshOptions,
+    progress: &mut dyn Progress,
+) -> Result<Output, FfiError> {
+    let mut progress = PanicAt {
+        inner: progress,
+        stage: options.debug_panic_at_stage.as_deref(),
+    };
+    let mesh = to_mesh(positions, triangles)?;
+    let mut extract = core_params(&options.params)?;
+    extract.method = options.method;
+    let resolution = match (options.cubes, options.voxel_size) {
+        (Some(_), Some(_)) => {
+            return Err(FfiError::invalid(
+                "give either cubes or voxel_size for a remesh, not both",
+            ))
+        }
+        (_, Some(s)) => Resolution::VoxelSize(s),
+        (n, None) => Resolution::Cubes(n.unwrap_or(DEFAULT_REMESH_CUBES)),
+    };
+    let params = RemeshParams {
+        resolution,
+        band_cubes: options.band_cubes,
+        extract,
+        ..RemeshParams::default()
+    };
+    let mut progress = RemeshProgress {
+        inner: &mut progress,
+    };
+    let r = shrec_remesh::remesh(&mesh, &params, &mut progress)?;
+    let stats = json!({
+        "grid": {
+            "dims": r.grid.dims(),
+            "spacing": r.grid.spacing(),
+            "origin": r.grid.origin(),
+        },
+        "input": r.input,
+        "distance": r.distance,
+        "extraction": r.extraction.stats,
+        "total_seconds": r.seconds,
+    });
+    Ok(Output {
+        mesh: r.extraction.mesh,
+        stats,
+    })
+}
