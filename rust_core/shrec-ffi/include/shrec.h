@@ -53,10 +53,13 @@ enum shrec_feature_kind {
 typedef struct shrec_result shrec_result;
 
 /*
- * Called with the stage's name and the fraction done (0 to 1), on the
- * thread that made the call. Return 0 to go on, anything else to cancel:
- * the call then returns SHREC_STATUS_CANCELLED soon after, at the end of the
- * stage that is running.
+ * Called with the stage's name and the fraction done (0 to 1), always on the
+ * thread that made the call, at least every 20 ms while the run lasts (the
+ * last report again inside a long stage). Return 0 to go on, anything else
+ * to cancel: the call then returns SHREC_STATUS_CANCELLED at once. The run
+ * itself goes on a worker thread of the library; after a cancel it ends at
+ * its next stage boundary, in the background, having already let go of
+ * every buffer of the caller's. Do not unload the library while one runs.
  */
 typedef int (*shrec_progress_fn)(void *user_data, const char *stage, double fraction);
 

@@ -22,5 +22,6 @@ pub mod error;
 pub mod input;
 pub mod options;
 pub mod run;
+pub mod worker;
 
 pub use error::{FfiError, Status};

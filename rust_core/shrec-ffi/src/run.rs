@@ -6,12 +6,13 @@ use crate::input::{to_gradients, to_mesh, VolumeInput};
 use crate::options::{
     core_params, ExtractOptions, GradientSource, RemeshOptions, DEFAULT_REMESH_CUBES,
 };
+use crate::worker::{run_relayed, START_STAGE};
 use serde_json::json;
 use shrec::gradient::{
     central_differences, reliable_gradients_for_extraction, ReliableParams,
     DEFAULT_COMPUTED_NEIGHBOURHOOD, EXACT_GRADIENT_NEIGHBOURHOOD,
 };
-use shrec::{Mesh, Progress};
+use shrec::{Gradients, Mesh, Params, Progress, Volume};
 use shrec_remesh::{RemeshParams, Resolution};
 
 /// What a successful run hands back: the mesh and its statistics.
@@ -74,85 +75,125 @@ fn report(progress: &mut dyn Progress, stage: &str, fraction: f64) -> Result<(),
 }
 
 /// Extract the isosurface of `volume`, with the host's gradients (three
-/// `f32` per vertex) or gradients computed from the scalars.
+/// `f32` per vertex) or gradients computed from the scalars. The host's
+/// buffers are read here; the run itself goes on a worker thread
+/// ([`run_relayed`]) while `progress` is called on this one.
 pub fn extract(
     volume: &VolumeInput,
     gradients: Option<&[f32]>,
     options: &ExtractOptions,
     progress: &mut dyn Progress,
 ) -> Result<Output, FfiError> {
-    let mut progress = PanicAt {
-        inner: progress,
-        stage: options.debug_panic_at_stage.as_deref(),
-    };
-    let progress: &mut dyn Progress = &mut progress;
-    let source = match (options.gradients, gradients) {
-        (GradientSource::Auto, Some(_)) => GradientSource::Input,
-        (GradientSource::Auto, None) => GradientSource::Reliable,
-        (GradientSource::Input, None) => {
-            return Err(FfiError::invalid(
-                "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
-            ))
+    // The host may cancel before the buffers are read, too.
+    report(progress, START_STAGE, 0.0)?;
+    let job = ExtractJob::new(volume, gradients, options)?;
+    run_relayed(move |p| job.run(p), progress)
+}
+
+/// An extraction with everything it reads owned.
+struct ExtractJob {
+    volume: Volume,
+    /// The host's gradients, converted; `None` when computed.
+    input_gradients: Option<Gradients>,
+    source: GradientSource,
+    params: Params,
+    debug_panic_at_stage: Option<String>,
+}
+
+impl ExtractJob {
+    fn new(
+        volume: &VolumeInput,
+        gradients: Option<&[f32]>,
+        options: &ExtractOptions,
+    ) -> Result<Self, FfiError> {
+        let source = match (options.gradients, gradients) {
+            (GradientSource::Auto, Some(_)) => GradientSource::Input,
+            (GradientSource::Auto, None) => GradientSource::Reliable,
+            (GradientSource::Input, None) => {
+                return Err(FfiError::invalid(
+                    "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
+                ))
+            }
+            (s, _) => s,
+        };
+        let volume_data = volume.to_volume()?;
+        let grid = *volume_data.grid();
+        let (lo, hi) = volume_data.range()?;
+        let mut params = core_params(&options.params)?;
+        params.isovalue = options
+            .isovalue
+            .unwrap_or((f64::from(lo) + f64::from(hi)) / 2.0);
+        params.method = options.method;
+        params.inside = options.inside;
+        params.isovert.neighbourhood = options.neighbourhood.unwrap_or(match source {
+            GradientSource::Input => EXACT_GRADIENT_NEIGHBOURHOOD,
+            _ => DEFAULT_COMPUTED_NEIGHBOURHOOD,
+        });
+        if let Some(t) = options.singular_value_threshold {
+            params.isovert.singular_value_threshold = t;
         }
-        (s, _) => s,
-    };
-    let volume_data = volume.to_volume()?;
-    let grid = *volume_data.grid();
-    let (lo, hi) = volume_data.range()?;
-    let isovalue = options
-        .isovalue
-        .unwrap_or((f64::from(lo) + f64::from(hi)) / 2.0);
-    let mut params = core_params(&options.params)?;
-    params.isovalue = isovalue;
-    params.method = options.method;
-    params.inside = options.inside;
-    params.isovert.neighbourhood = options.neighbourhood.unwrap_or(match source {
-        GradientSource::Input => EXACT_GRADIENT_NEIGHBOURHOOD,
-        _ => DEFAULT_COMPUTED_NEIGHBOURHOOD,
-    });
-    if let Some(t) = options.singular_value_threshold {
-        params.isovert.singular_value_threshold = t;
-    }
-    let gradients = if !options.method.needs_gradients() {
-        None
-    } else {
-        report(progress, "gradients", 0.0)?;
-        Some(match (source, gradients) {
-            (GradientSource::Input, Some(g)) => to_gradients(&grid, g)?,
-            (GradientSource::Central, _) => central_differences(&volume_data),
-            _ => reliable_gradients_for_extraction(
-                &volume_data,
-                &ReliableParams::default(),
-                isovalue,
-                params.isovert.neighbourhood,
-            ),
+        let input_gradients = match (source, gradients) {
+            (GradientSource::Input, Some(g)) if options.method.needs_gradients() => {
+                Some(to_gradients(&grid, g)?)
+            }
+            _ => None,
+        };
+        Ok(Self {
+            volume: volume_data,
+            input_gradients,
+            source,
+            params,
+            debug_panic_at_stage: options.debug_panic_at_stage.clone(),
         })
-    };
-    let extraction = shrec::extract(&volume_data, gradients.as_ref(), &params, progress)?;
-    let stats = json!({
-        "isovalue": isovalue,
-        "gradients": source,
-        "neighbourhood": params.isovert.neighbourhood,
-        "extraction": extraction.stats,
-    });
-    Ok(Output {
-        mesh: extraction.mesh,
-        stats,
-    })
+    }
+
+    fn run(self, progress: &mut dyn Progress) -> Result<Output, FfiError> {
+        let mut progress = PanicAt {
+            inner: progress,
+            stage: self.debug_panic_at_stage.as_deref(),
+        };
+        let progress: &mut dyn Progress = &mut progress;
+        let params = &self.params;
+        let gradients = if !params.method.needs_gradients() {
+            None
+        } else if self.input_gradients.is_some() {
+            self.input_gradients
+        } else {
+            report(progress, "gradients", 0.0)?;
+            Some(match self.source {
+                GradientSource::Central => central_differences(&self.volume),
+                _ => reliable_gradients_for_extraction(
+                    &self.volume,
+                    &ReliableParams::default(),
+                    params.isovalue,
+                    params.isovert.neighbourhood,
+                ),
+            })
+        };
+        let extraction = shrec::extract(&self.volume, gradients.as_ref(), params, progress)?;
+        let stats = json!({
+            "isovalue": params.isovalue,
+            "gradients": self.source,
+            "neighbourhood": params.isovert.neighbourhood,
+            "extraction": extraction.stats,
+        });
+        Ok(Output {
+            mesh: extraction.mesh,
+            stats,
+        })
+    }
 }
 
 /// Rebuild a triangle mesh (three `f32` per vertex, three indices per
-/// triangle) through its signed distance, as `shrec remesh` does.
+/// triangle) through its signed distance, as `shrec remesh` does; on a
+/// worker thread as [`extract`].
 pub fn remesh(
     positions: &[f32],
     triangles: &[u32],
     options: &RemeshOptions,
     progress: &mut dyn Progress,
 ) -> Result<Output, FfiError> {
-    let mut progress = PanicAt {
-        inner: progress,
-        stage: options.debug_panic_at_stage.as_deref(),
-    };
+    report(progress, START_STAGE, 0.0)?;
     let mesh = to_mesh(positions, triangles)?;
     let mut extract = core_params(&options.params)?;
     extract.method = options.method;
@@ -171,10 +212,23 @@ pub fn remesh(
         extract,
         ..RemeshParams::default()
     };
-    let mut progress = RemeshProgress {
-        inner: &mut progress,
-    };
-    let r = shrec_remesh::remesh(&mesh, &params, &mut progress)?;
+    let panic_at = options.debug_panic_at_stage.clone();
+    run_relayed(
+        move |progress| {
+            let mut progress = PanicAt {
+                inner: progress,
+                stage: panic_at.as_deref(),
+            };
+            let mut progress = RemeshProgress {
+                inner: &mut progress,
+            };
+            remeshed(shrec_remesh::remesh(&mesh, &params, &mut progress)?)
+        },
+        progress,
+    )
+}
+
+fn remeshed(r: shrec_remesh::Remeshed) -> Result<Output, FfiError> {
     let stats = json!({
         "grid": {
             "dims": r.grid.dims(),

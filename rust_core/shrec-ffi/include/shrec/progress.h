@@ -6,8 +6,9 @@
 namespace shrec {
 
 // Receives (stage, fraction in [0, 1]) while an extraction or a remesh runs,
-// on the thread that called it. Returning false cancels the run, which then
-// throws shrec::Cancelled (message "cancelled"). An exception thrown here
+// on the thread that called it, at least every 20 ms (the last report again
+// inside a long stage). Returning false cancels the run, which then throws
+// shrec::Cancelled (message "cancelled") at once. An exception thrown here
 // ends the run with that exception's message.
 class ProgressSink {
 public:
