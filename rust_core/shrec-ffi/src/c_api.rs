@@ -144,14 +144,30 @@ unsafe fn options_text<'a>(ptr: *const c_char) -> Result<&'a str, FfiError> {
         .map_err(|e| FfiError::invalid(format!("options JSON is not UTF-8: {e}")))
 }
 
-/// Hand `result` to the caller through `out`.
+/// Run `job` with the host's callback and hand its result to the caller
+/// through `out`.
 ///
 /// # Safety
-/// `out` must be null or point to writable storage for one pointer.
-unsafe fn deliver(result: Result<Output, FfiError>, out: *mut *mut ShrecResult) -> c_int {
-    let result = result.map(|o| Box::into_raw(Box::new(ShrecResult::new(o))));
+/// `out` must be null or point to writable storage for one pointer; the
+/// callback and its user data as documented in `shrec.h`.
+unsafe fn run_into(
+    out: *mut *mut ShrecResult,
+    callback: ProgressFn,
+    user_data: *mut c_void,
+    job: impl FnOnce(&mut dyn Progress) -> Result<Output, FfiError>,
+) -> c_int {
+    if out.is_null() {
+        return status_of::<()>(&Err(FfiError::invalid(
+            "result pointer (out) is a null pointer",
+        )));
+    }
+    let mut sink = CProgress {
+        callback,
+        user_data,
+    };
+    let result = guarded(|| job(&mut sink)).map(|o| Box::into_raw(Box::new(ShrecResult::new(o))));
     let status = status_of(&result);
-    // SAFETY: checked non-null by the callers before the run; see contract.
+    // SAFETY: non-null (checked above) and the caller's to write.
     unsafe { *out = result.unwrap_or(std::ptr::null_mut()) };
     status
 }
@@ -195,12 +211,7 @@ pub unsafe extern "C" fn shrec_extract(
     user_data: *mut c_void,
     out: *mut *mut ShrecResult,
 ) -> c_int {
-    if out.is_null() {
-        return status_of::<()>(&Err(FfiError::invalid(
-            "result pointer (out) is a null pointer",
-        )));
-    }
-    let result = guarded(|| {
+    let job = |sink: &mut dyn Progress| {
         let scalar_type = ScalarType::from_code(scalar_type)?;
         let bytes = scalar_count
             .checked_mul(scalar_type.size())
@@ -221,14 +232,10 @@ pub unsafe extern "C" fn shrec_extract(
         let gradients = (!gradients.is_empty()).then_some(gradients);
         // SAFETY: the caller's contract in shrec.h.
         let options: ExtractOptions = parse(unsafe { options_text(options_json)? })?;
-        let mut sink = CProgress {
-            callback: progress,
-            user_data,
-        };
-        run::extract(&volume, gradients, &options, &mut sink)
-    });
-    // SAFETY: `out` is non-null (checked above) and the caller's to write.
-    unsafe { deliver(result, out) }
+        run::extract(&volume, gradients, &options, sink)
+    };
+    // SAFETY: the caller's contract in shrec.h.
+    unsafe { run_into(out, progress, user_data, job) }
 }
 
 /// Rebuild a borrowed triangle mesh with sharp features kept. See `shrec.h`.
@@ -246,24 +253,15 @@ pub unsafe extern "C" fn shrec_remesh(
     user_data: *mut c_void,
     out: *mut *mut ShrecResult,
 ) -> c_int {
-    if out.is_null() {
-        return status_of::<()>(&Err(FfiError::invalid(
-            "result pointer (out) is a null pointer",
-        )));
-    }
-    let result = guarded(|| {
+    let job = |sink: &mut dyn Progress| {
         // SAFETY (all three): the caller's contract in shrec.h.
         let positions = unsafe { borrowed(positions, position_count, "position array")? };
         let triangles = unsafe { borrowed(triangles, index_count, "triangle index array")? };
         let options: RemeshOptions = parse(unsafe { options_text(options_json)? })?;
-        let mut sink = CProgress {
-            callback: progress,
-            user_data,
-        };
-        run::remesh(positions, triangles, &options, &mut sink)
-    });
-    // SAFETY: `out` is non-null (checked above) and the caller's to write.
-    unsafe { deliver(result, out) }
+        run::remesh(positions, triangles, &options, sink)
+    };
+    // SAFETY: the caller's contract in shrec.h.
+    unsafe { run_into(out, progress, user_data, job) }
 }
 
 /// The result behind `r`, or the error for a null handle.
@@ -275,12 +273,22 @@ unsafe fn handle<'a>(r: *const ShrecResult) -> Result<&'a ShrecResult, FfiError>
     unsafe { r.as_ref() }.ok_or_else(|| FfiError::invalid("result handle is a null pointer"))
 }
 
-/// Copy `data` into the caller's buffer of `len` elements.
+/// Copy the part `data` of the result behind `r` into the caller's buffer
+/// of `len` elements.
 ///
 /// # Safety
-/// `buffer` must be null or valid for writing `len` elements.
-unsafe fn copy_out<T: Copy>(data: &[T], buffer: *mut T, len: usize, what: &str) -> c_int {
+/// `r` must be null or a live handle; `buffer` null or valid for writing
+/// `len` elements.
+unsafe fn copy_out<T: Copy>(
+    r: *const ShrecResult,
+    data: impl FnOnce(&ShrecResult) -> &[T],
+    buffer: *mut T,
+    len: usize,
+    what: &str,
+) -> c_int {
     let r = guarded(|| {
+        // SAFETY: the caller's contract.
+        let data = data(unsafe { handle(r) }?);
         if len < data.len() {
             return Err(FfiError::invalid(format!(
                 "{what} buffer holds {len} values, the mesh needs {}",
@@ -338,16 +346,14 @@ pub unsafe extern "C" fn shrec_result_copy_positions(
     len: usize,
 ) -> c_int {
     // SAFETY: the caller's contract.
-    match unsafe { handle(r) } {
-        Ok(r) => unsafe {
-            copy_out(
-                r.output.mesh.positions.as_flattened(),
-                buffer,
-                len,
-                "position",
-            )
-        },
-        Err(e) => status_of::<()>(&Err(e)),
+    unsafe {
+        copy_out(
+            r,
+            |r| r.output.mesh.positions.as_flattened(),
+            buffer,
+            len,
+            "position",
+        )
     }
 }
 
@@ -363,16 +369,14 @@ pub unsafe extern "C" fn shrec_result_copy_triangles(
     len: usize,
 ) -> c_int {
     // SAFETY: the caller's contract.
-    match unsafe { handle(r) } {
-        Ok(r) => unsafe {
-            copy_out(
-                r.output.mesh.triangles.as_flattened(),
-                buffer,
-                len,
-                "triangle",
-            )
-        },
-        Err(e) => status_of::<()>(&Err(e)),
+    unsafe {
+        copy_out(
+            r,
+            |r| r.output.mesh.triangles.as_flattened(),
+            buffer,
+            len,
+            "triangle",
+        )
     }
 }
 
@@ -387,10 +391,7 @@ pub unsafe extern "C" fn shrec_result_copy_feature_kinds(
     len: usize,
 ) -> c_int {
     // SAFETY: the caller's contract.
-    match unsafe { handle(r) } {
-        Ok(r) => unsafe { copy_out(&r.feature_kinds, buffer, len, "feature kind") },
-        Err(e) => status_of::<()>(&Err(e)),
-    }
+    unsafe { copy_out(r, |r| &r.feature_kinds, buffer, len, "feature kind") }
 }
 
 /// The statistics as JSON: copies at most `len - 1` bytes and a NUL into

@@ -17,18 +17,23 @@ fn bytes(values: &[f32]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_ne_bytes()).collect()
 }
 
-#[test]
-fn extraction_is_the_cores_own() {
-    let g = small_twocubes();
-    let grid = *g.volume.grid();
-    let scalars = bytes(g.volume.values());
-    let input = VolumeInput {
-        bytes: &scalars,
+/// The host's view of `g`'s samples `scalars` (its values as bytes).
+fn input_of<'a>(g: &shrec_eval::families::Generated, scalars: &'a [u8]) -> VolumeInput<'a> {
+    let grid = g.volume.grid();
+    VolumeInput {
+        bytes: scalars,
         scalar_type: ScalarType::F32,
         dims: grid.dims(),
         spacing: grid.spacing(),
         origin: grid.origin(),
-    };
+    }
+}
+
+#[test]
+fn extraction_is_the_cores_own() {
+    let g = small_twocubes();
+    let scalars = bytes(g.volume.values());
+    let input = input_of(&g, &scalars);
     let gradients: Vec<f32> = g.gradients.values().iter().flatten().copied().collect();
     let options: ExtractOptions = parse(&format!(r#"{{"isovalue": {}}}"#, g.isovalue)).unwrap();
     let ours = run::extract(&input, Some(&gradients), &options, &mut NoProgress).unwrap();
@@ -49,15 +54,8 @@ fn extraction_is_the_cores_own() {
 #[test]
 fn a_panic_below_becomes_an_error() {
     let g = small_twocubes();
-    let grid = *g.volume.grid();
     let scalars = bytes(g.volume.values());
-    let input = VolumeInput {
-        bytes: &scalars,
-        scalar_type: ScalarType::F32,
-        dims: grid.dims(),
-        spacing: grid.spacing(),
-        origin: grid.origin(),
-    };
+    let input = input_of(&g, &scalars);
     let options: ExtractOptions = parse(&format!(
         r#"{{"isovalue": {}, "debug_panic_at_stage": "merging"}}"#,
         g.isovalue
