@@ -51,11 +51,13 @@ if(SHREC_VALGRIND)
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh" "${SHREC_VALGRIND}"
             $<TARGET_FILE:shrec_test_cxx>
             "${data}/small.nrrd" "${data}/small-grad.nrrd" "${data}/small-cli.json")
+  # The whole ctypes suite under memcheck (about a minute).
   add_test(NAME ffi_python_memcheck
     COMMAND ${CMAKE_COMMAND} -E env SHREC_FFI_LIB=${SHREC_FFI_SHARED} SHREC_CLI=${SHREC_CLI} PYTHONDONTWRITEBYTECODE=1
             SHREC_FFI_DATA=${data} PYTHONMALLOC=malloc
             bash "${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh" "${SHREC_VALGRIND}"
-            ${Python3_EXECUTABLE} "${CMAKE_CURRENT_SOURCE_DIR}/memcheck_ctypes.py")
+            ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            "${CMAKE_CURRENT_SOURCE_DIR}/test_ctypes.py")
   set_tests_properties(ffi_cxx_memcheck ffi_python_memcheck PROPERTIES TIMEOUT 900)
   add_executable(shrec_leak_control leak_control.c)
   target_link_libraries(shrec_leak_control PRIVATE shrec::ffi_shared)
