@@ -60,6 +60,14 @@ pub enum Error {
         "method {method} has no selection or merging stages to trace; use shrec or mergesharp"
     )]
     NoTrace { method: &'static str },
+    #[error("a piece of a distributed extraction needs inside \"below\" or \"above\", resolved over the whole grid")]
+    UnresolvedInside,
+    #[error("piece core cube layers {}..{} are not within the held cube layers {}..{} of {layers}", core.0, core.1, held.0, held.1)]
+    BadPieceCore {
+        core: (usize, usize),
+        held: (usize, usize),
+        layers: usize,
+    },
     #[error("cancelled")]
     Cancelled,
 }

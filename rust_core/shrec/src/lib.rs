@@ -26,6 +26,7 @@ pub mod merge;
 pub mod mesh;
 pub mod needles;
 pub mod orientation;
+pub mod pieces;
 pub mod pinches;
 pub mod pockets;
 pub mod progress;
@@ -43,5 +44,6 @@ pub use extract::{extract, extract_traced, Extraction, Method, Params, SharpTrac
 pub use grid::Grid;
 pub use mesh::{FeatureKind, Mesh};
 pub use orientation::Inside;
+pub use pieces::{extract_piece, PieceGradients};
 pub use progress::{NoProgress, Progress};
 pub use volume::{Gradients, Volume, MISSING_GRADIENT_MAGNITUDE};
