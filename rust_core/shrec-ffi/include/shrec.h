@@ -88,8 +88,15 @@ const char *shrec_last_error(void);
  *                 "input", "reliable", "central"), "neighbourhood" (3, 5, 7,
  *                 9), "singular_value_threshold", "inside" ("auto",
  *                 "below", "above"), "params" (any field of the core's
- *                 parameters, nested as in `shrec extract --stats-json`'s
- *                 neighbours; misspelt names are an error).
+ *                 parameters, nested as the core's Params; misspelt
+ *                 names are an error), "piece" (the volume is vertex
+ *                 layers first_layer.. of a grid of whole_layers layers,
+ *                 and only the triangles owned by its cube layers
+ *                 core[0]..core[1] are wanted: {"whole_layers": N,
+ *                 "first_layer": z0, "core": [zb, ze]}; needs "isovalue"
+ *                 and "inside" "below" or "above"; pieces of consecutive
+ *                 cores with enough ghost layers, 16 or more, put together
+ *                 give the whole grid's triangles).
  * progress:       NULL or a callback; user_data is passed to it.
  * out:            receives the result handle (NULL on failure).
  */

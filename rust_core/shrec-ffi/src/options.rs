@@ -39,8 +39,24 @@ pub struct ExtractOptions {
     pub inside: Inside,
     /// Any other field of the core's parameters, nested as in its JSON.
     pub params: Value,
+    /// The volume is one z slab of a larger grid, and only the triangles its
+    /// core layers own are wanted ([`shrec::extract_piece`]).
+    pub piece: Option<PieceOptions>,
     /// For tests of the boundary: panic when the core reports this stage.
     pub debug_panic_at_stage: Option<String>,
+}
+
+/// Where a piece lies in the whole grid. The volume's `dims[2]` vertex
+/// layers are layers `first_layer..` of a grid of `whole_layers`; its
+/// origin is the whole grid's. `isovalue` and `inside` (below or above)
+/// must be given: one piece cannot decide them for the whole.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PieceOptions {
+    pub whole_layers: usize,
+    pub first_layer: usize,
+    /// Cube layers `core[0]..core[1]` of the whole grid owned by this piece.
+    pub core: [usize; 2],
 }
 
 /// A remesh's options.

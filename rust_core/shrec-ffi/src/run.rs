@@ -12,7 +12,7 @@ use shrec::gradient::{
     central_differences, reliable_gradients_for_extraction, ReliableParams,
     DEFAULT_COMPUTED_NEIGHBOURHOOD, EXACT_GRADIENT_NEIGHBOURHOOD,
 };
-use shrec::{Gradients, Mesh, Params, Progress, Volume};
+use shrec::{extract_piece, Gradients, Mesh, Params, PieceGradients, Progress, Volume};
 use shrec_remesh::{RemeshParams, Resolution};
 
 /// What a successful run hands back: the mesh and its statistics.
@@ -93,6 +93,8 @@ pub fn extract(
 /// An extraction with everything it reads owned.
 struct ExtractJob {
     volume: Volume,
+    /// The core cube layers of a piece ([`shrec::extract_piece`]).
+    piece_core: Option<(usize, usize)>,
     /// The host's gradients, converted; `None` when computed.
     input_gradients: Option<Gradients>,
     source: GradientSource,
@@ -116,9 +118,28 @@ impl ExtractJob {
             }
             (s, _) => s,
         };
-        let volume_data = volume.to_volume()?;
-        let grid = *volume_data.grid();
+        let mut volume_data = volume.to_volume()?;
+        let mut grid = *volume_data.grid();
         let (lo, hi) = volume_data.range()?;
+        let mut piece_core = None;
+        if let Some(p) = &options.piece {
+            if options.isovalue.is_none() {
+                return Err(FfiError::invalid(
+                    "a piece needs an explicit isovalue: one piece's range is not the whole grid's",
+                ));
+            }
+            let [nx, ny, nz] = volume.dims;
+            if p.first_layer + nz > p.whole_layers {
+                return Err(FfiError::invalid(format!(
+                    "a piece of {nz} vertex layers from layer {} does not fit a grid of {} layers",
+                    p.first_layer, p.whole_layers
+                )));
+            }
+            let whole = shrec::Grid::new([nx, ny, p.whole_layers], volume.spacing, volume.origin)?;
+            volume_data = Volume::layers(whole, p.first_layer, volume_data.into_values())?;
+            piece_core = Some((p.core[0], p.core[1]));
+            grid = whole;
+        }
         let mut params = core_params(&options.params)?;
         params.isovalue = options
             .isovalue
@@ -134,12 +155,18 @@ impl ExtractJob {
         }
         let input_gradients = match (source, gradients) {
             (GradientSource::Input, Some(g)) if options.method.needs_gradients() => {
-                Some(to_gradients(&grid, g)?)
+                let local = volume.grid()?;
+                let g = to_gradients(&local, g)?;
+                Some(match &options.piece {
+                    Some(p) => g.into_layers(&grid, p.first_layer)?,
+                    None => g,
+                })
             }
             _ => None,
         };
         Ok(Self {
             volume: volume_data,
+            piece_core,
             input_gradients,
             source,
             params,
@@ -154,6 +181,16 @@ impl ExtractJob {
         };
         let progress: &mut dyn Progress = &mut progress;
         let params = &self.params;
+        if let Some(core) = self.piece_core {
+            let gradients = match (self.input_gradients, self.source) {
+                _ if !params.method.needs_gradients() => PieceGradients::None,
+                (Some(g), _) => PieceGradients::Given(g),
+                (None, GradientSource::Central) => PieceGradients::Central,
+                (None, _) => PieceGradients::Reliable(ReliableParams::default()),
+            };
+            let extraction = extract_piece(self.volume, gradients, params, core, progress)?;
+            return Ok(output_of(extraction, params, self.source));
+        }
         let gradients = if !params.method.needs_gradients() {
             None
         } else if self.input_gradients.is_some() {
@@ -171,16 +208,21 @@ impl ExtractJob {
             })
         };
         let extraction = shrec::extract(&self.volume, gradients.as_ref(), params, progress)?;
-        let stats = json!({
-            "isovalue": params.isovalue,
-            "gradients": self.source,
-            "neighbourhood": params.isovert.neighbourhood,
-            "extraction": extraction.stats,
-        });
-        Ok(Output {
-            mesh: extraction.mesh,
-            stats,
-        })
+        Ok(output_of(extraction, params, self.source))
+    }
+}
+
+/// An extraction's output with the statistics of how it was asked for.
+fn output_of(extraction: shrec::Extraction, params: &Params, source: GradientSource) -> Output {
+    let stats = json!({
+        "isovalue": params.isovalue,
+        "gradients": source,
+        "neighbourhood": params.isovert.neighbourhood,
+        "extraction": extraction.stats,
+    });
+    Output {
+        mesh: extraction.mesh,
+        stats,
     }
 }
 

@@ -99,3 +99,65 @@ fn remesh_errors_name_the_problem() {
         "every triangle of the input mesh has zero area: there is no surface to rebuild"
     );
 }
+
+#[test]
+fn pieces_through_the_options_give_the_whole_mesh() {
+    let g = small_twocubes();
+    let grid = *g.volume.grid();
+    let [nx, ny, nz] = grid.dims();
+    let layer = nx * ny;
+    let scalars = bytes(g.volume.values());
+    let gradients: Vec<f32> = g.gradients.values().iter().flatten().copied().collect();
+    let whole = run::extract(
+        &input_of(&g, &scalars),
+        Some(&gradients),
+        &parse(&format!(
+            r#"{{"isovalue": {}, "inside": "below"}}"#,
+            g.isovalue
+        ))
+        .unwrap(),
+        &mut NoProgress,
+    )
+    .unwrap();
+    let in_space = |m: &shrec::Mesh| -> Vec<[[u32; 3]; 3]> {
+        m.triangles
+            .iter()
+            .map(|t| t.map(|v| m.positions[v as usize].map(f32::to_bits)))
+            .collect()
+    };
+    let halo = 16;
+    let cuts = [0, (nz - 1) / 3, nz - 1];
+    let mut together = Vec::new();
+    for c in cuts.windows(2) {
+        let (w0, w1) = (c[0].saturating_sub(halo), (c[1] + 1 + halo).min(nz));
+        let input = VolumeInput {
+            bytes: &scalars[4 * w0 * layer..4 * w1 * layer],
+            dims: [nx, ny, w1 - w0],
+            ..input_of(&g, &scalars)
+        };
+        let options = format!(
+            r#"{{"isovalue": {}, "inside": "below", "piece": {{"whole_layers": {nz}, "first_layer": {w0}, "core": [{}, {}]}}}}"#,
+            g.isovalue, c[0], c[1]
+        );
+        let piece = run::extract(
+            &input,
+            Some(&gradients[3 * w0 * layer..3 * w1 * layer]),
+            &parse(&options).unwrap(),
+            &mut NoProgress,
+        )
+        .unwrap();
+        together.extend(in_space(&piece.mesh));
+    }
+    assert_eq!(together, in_space(&whole.mesh));
+    let e = run::extract(
+        &input_of(&g, &scalars),
+        None,
+        &parse(r#"{"piece": {"whole_layers": 2, "first_layer": 0, "core": [0, 1]}}"#).unwrap(),
+        &mut NoProgress,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.message,
+        "a piece needs an explicit isovalue: one piece's range is not the whole grid's"
+    );
+}
