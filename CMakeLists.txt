@@ -52,4 +52,21 @@ set_target_properties(shrec::ffi_shared PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${SHREC_FFI_INCLUDES}")
 add_dependencies(shrec::ffi_shared shrec_rust)
 
+# The VTK filter and ParaView plugin, against ParaView's own VTK.
+option(SHREC_BUILD_VTK "Build the VTK filter and the ParaView plugin (needs paraview-dev)" ON)
+option(SHREC_REQUIRE_PARAVIEW "Fail when ParaView is not found, rather than skip the VTK filter" OFF)
+if (SHREC_BUILD_VTK)
+  if (SHREC_REQUIRE_PARAVIEW)
+    find_package(ParaView 5.11 REQUIRED)
+  else ()
+    find_package(ParaView 5.11 QUIET)
+  endif ()
+  if (ParaView_FOUND)
+    add_subdirectory(vtk_filter)
+  else ()
+    message(WARNING "ParaView 5.11 not found: the VTK filter and ParaView plugin are not built")
+    set(SHREC_BUILD_VTK OFF)
+  endif ()
+endif ()
+
 add_subdirectory(tests)

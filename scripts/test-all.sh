@@ -14,6 +14,18 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   # The C ABI's tests (ctest): CMake, pytest and numpy for the ctypes test
   # (Debian's python, /usr/bin/python3), valgrind for the memory checks.
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends cmake python3-pytest python3-numpy valgrind >/dev/null
+  # The VTK filter and ParaView plugin (ParaView 5.11's own VTK, pvpython,
+  # pvbatch under OpenMPI), with what paraview-dev needs but does not
+  # declare (../shared/spec/hosts.md), and Xvfb for the render test.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    paraview paraview-dev python3-paraview openmpi-bin xvfb xauth \
+    qtbase5-dev libqt5svg5-dev qttools5-dev libqt5opengl5-dev qtxmlpatterns5-dev-tools \
+    libxml2-dev libhdf5-mpi-dev libutfcpp-dev libboost-dev libtheora-dev libavformat-dev \
+    libavcodec-dev libavutil-dev libswscale-dev libswresample-dev libgl2ps-dev libpng-dev \
+    libnetcdf-dev libgdal-dev libx11-dev libeigen3-dev mpi-default-dev libglew-dev libgl-dev \
+    libpython3-dev libexpat1-dev liblzma-dev liblz4-dev libdouble-conversion-dev libjpeg-dev \
+    libtiff-dev libfreetype-dev zlib1g-dev >/dev/null
+  export SHREC_REQUIRE_PARAVIEW=1
   export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
 fi
 if [ -f /usr/share/doc/libcgal-dev/data.tar.gz ]; then
@@ -31,9 +43,10 @@ status=${PIPESTATUS[0]}
 [ "$status" = 0 ] || exit "$status"
 # One line over all test binaries, in the plain form CI reads.
 awk '/^test result:/ { p += $4; f += $6; i += $8 } END { printf "cargo total: %d passed, %d failed, %d skipped\n", p, f, i }' target/cargo-test.log
-echo "== ctest (C ABI from C, C++ and Python)"
+echo "== ctest (C ABI from C, C++ and Python; VTK filter and ParaView plugin)"
 build=target/cmake-build
-if ! { cmake -S . -B "$build" -DPython3_EXECUTABLE=/usr/bin/python3 &&
+if ! { cmake -S . -B "$build" -DPython3_EXECUTABLE=/usr/bin/python3 \
+  -DSHREC_REQUIRE_PARAVIEW="${SHREC_REQUIRE_PARAVIEW:-0}" &&
   cmake --build "$build" -j "$(nproc)"; } >target/cmake-build.log 2>&1; then
   tail -60 target/cmake-build.log
   echo "cmake build failed (whole log: target/cmake-build.log)"

@@ -1,1 +1,4 @@
 add_subdirectory(ffi)
+if (SHREC_BUILD_VTK)
+  add_subdirectory(vtk)
+endif ()

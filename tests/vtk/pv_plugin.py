@@ -1,0 +1,44 @@
+"""pvpython: load the ParaView plugin, apply "Sharp Isosurface (SHREC)" to a
+NRRD file opened by ParaView's own reader, and compare with the command
+line. usage: pvpython pv_plugin.py PLUGIN.so DATA-DIR"""
+import json
+import sys
+from pathlib import Path
+
+from paraview import servermanager
+from paraview.simple import *  # noqa: F403 - as a pvpython user does
+
+plugin, data = sys.argv[1], Path(sys.argv[2])
+LoadPlugin(plugin, remote=False, ns=globals())
+failures = []
+
+
+def check(cond, message):
+    print(("ok: " if cond else "FAIL: ") + message)
+    if not cond:
+        failures.append(message)
+
+
+def isovalue_of(path):
+    for line in path.read_bytes().split(b"\n\n")[0].decode().splitlines():
+        if line.startswith("shrec_isovalue:="):
+            return float(line.split(":=")[1])
+
+
+volume = data / "flange-ct.nrrd"
+reader = OpenDataFile(str(volume))
+reader.UpdatePipeline()  # Apply on the reader, as in the GUI
+f = SharpIsosurfaceSHREC(Input=reader)  # noqa: F821 - made by LoadPlugin
+lo, hi = reader.PointData[0].GetRange()
+check(abs(f.Isovalue - (lo + hi) / 2) < 1e-9 * max(1.0, abs(hi)),
+      f"default isovalue {f.Isovalue} is the middle of [{lo}, {hi}]")
+check(f.Method == "SHREC (sharp)", f"default method {f.Method}")
+check(f.GradientSource == "Reliable (computed, for scans)", f"default gradients {f.GradientSource}")
+f.Isovalue = isovalue_of(volume)
+f.UpdatePipeline()
+mesh = servermanager.Fetch(f)
+expected = json.loads((data / "flange-ct-cli.json").read_text())["triangles"]
+print(f"ParaView plugin: {mesh.GetNumberOfCells()} triangles; command line: {expected}")
+check(mesh.GetNumberOfCells() == expected, "triangle count equals the command line's")
+check(mesh.GetPointData().GetArray("FeatureKind") is not None, "FeatureKind point array")
+sys.exit(1 if failures else 0)
