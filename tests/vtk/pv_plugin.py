@@ -32,8 +32,8 @@ f = SharpIsosurfaceSHREC(Input=reader)  # noqa: F821 - made by LoadPlugin
 lo, hi = reader.PointData[0].GetRange()
 check(abs(f.Isovalue - (lo + hi) / 2) < 1e-9 * max(1.0, abs(hi)),
       f"default isovalue {f.Isovalue} is the middle of [{lo}, {hi}]")
-check(f.Method == "SHREC (sharp)", f"default method {f.Method}")
-check(f.GradientSource == "Reliable (computed, for scans)", f"default gradients {f.GradientSource}")
+check(f.Method == "SHREC", f"default method {f.Method}")
+check(f.GradientSource == "Reliable", f"default gradients {f.GradientSource}")
 f.Isovalue = isovalue_of(volume)
 f.UpdatePipeline()
 mesh = servermanager.Fetch(f)

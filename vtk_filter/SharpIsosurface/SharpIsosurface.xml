@@ -49,7 +49,7 @@ pieces together are exactly the serial surface.
       </DoubleVectorProperty>
       <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="SHREC (sharp)" />
+          <Entry value="0" text="SHREC" />
           <Entry value="1" text="Dual contouring" />
           <Entry value="2" text="MergeSharp" />
           <Entry value="3" text="Marching Cubes" />
@@ -58,9 +58,9 @@ pieces together are exactly the serial surface.
       </IntVectorProperty>
       <IntVectorProperty name="GradientSource" command="SetGradientSource" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Input array (exact gradients)" />
-          <Entry value="1" text="Reliable (computed, for scans)" />
-          <Entry value="2" text="Central differences" />
+          <Entry value="0" text="Input array" />
+          <Entry value="1" text="Reliable" />
+          <Entry value="2" text="Central" />
         </EnumerationDomain>
         <Documentation>Where the gradients that place vertices on sharp features come from. Reliable gradients are computed from the scalars and left out near sharp features, where differences are wrong; an input array of exact gradients is best for synthetic or CAD-derived volumes.</Documentation>
       </IntVectorProperty>
