@@ -16,7 +16,7 @@ add_test(NAME vtk_python
           ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
           "${CMAKE_CURRENT_SOURCE_DIR}/test_vtk_filter.py")
 add_test(NAME paraview_plugin
-  COMMAND ${SHREC_PVPYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/pv_plugin.py" "${plugin}" "${data}")
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SHREC_VTK_PYTHONPATH} ${SHREC_PVPYTHON} "${CMAKE_CURRENT_SOURCE_DIR}/pv_plugin.py" "${plugin}" "${data}")
 
 # pvbatch: the 200^3 CT Flange of the FFI data, serial first.
 set(mpi ${SHREC_MPIEXEC} --allow-run-as-root --oversubscribe)

@@ -41,4 +41,13 @@ expected = json.loads((data / "flange-ct-cli.json").read_text())["triangles"]
 print(f"ParaView plugin: {mesh.GetNumberOfCells()} triangles; command line: {expected}")
 check(mesh.GetNumberOfCells() == expected, "triangle count equals the command line's")
 check(mesh.GetPointData().GetArray("FeatureKind") is not None, "FeatureKind point array")
+# The same filter as a plain VTK class, from pvpython's Python.
+from shrec_vtk import vtkSharpIsosurface  # noqa: E402
+
+direct = vtkSharpIsosurface()
+direct.SetInputData(servermanager.Fetch(reader))
+direct.SetIsoValue(isovalue_of(volume))
+direct.Update()
+check(direct.GetOutput().GetNumberOfCells() == expected,
+      "shrec_vtk imported in pvpython gives the same triangles")
 sys.exit(1 if failures else 0)
