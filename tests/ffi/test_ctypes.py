@@ -188,3 +188,13 @@ def test_errors_are_per_thread(lib, flange):
     lib.extract(volume, spacing=spacing, gradients=gradients, options={"isovalue": iso, "method": "mc"})
     assert messages["worker"] == "spacing along x is 0; it must be a positive finite number"
     assert lib.last_error() == ""
+
+
+def test_extract_file_reads_the_nrrd_itself(lib):
+    mesh = lib.extract_file(DATA / "flange.nrrd", DATA / "flange-grad.nrrd")
+    positions, triangles, _ = read_ply(DATA / "flange-cli.ply")
+    assert np.array_equal(mesh.positions, positions)
+    assert np.array_equal(mesh.triangles, triangles)
+    with pytest.raises(shrec_ffi.ShrecError) as e:
+        lib.extract_file(DATA / "no-such-file.nrrd")
+    assert e.value.message.startswith("reading ") and "no-such-file.nrrd" in e.value.message

@@ -108,6 +108,18 @@ int shrec_extract(const void *scalars, size_t scalar_count, int scalar_type,
                   shrec_result **out);
 
 /*
+ * Extract the isosurface of a NRRD file (any sample type; raw or gzip
+ * data; attached or detached header), read by shrec itself, with
+ * gradients from a second NRRD file (sizes 3 X Y Z) when gradient_path is
+ * not NULL. Options as for shrec_extract; the isovalue defaults to the one
+ * the file records (shrec_isovalue:=, written by `shrec gen`), else the
+ * middle of the data range. Positions are in the file's space (spacings,
+ * space origin).
+ */
+int shrec_extract_file(const char *path, const char *gradient_path, const char *options_json,
+                       shrec_progress_fn progress, void *user_data, shrec_result **out);
+
+/*
  * Rebuild a triangle mesh through its signed distance with sharp features
  * kept (what `shrec remesh` does): closed and manifold whatever the input.
  *

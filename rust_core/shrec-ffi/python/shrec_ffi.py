@@ -95,6 +95,11 @@ class Library:
             ctypes.POINTER(ctypes.c_float), ctypes.c_size_t,
             ctypes.c_char_p, PROGRESS_FN, ctypes.c_void_p, ctypes.POINTER(_RESULT_P),
         ]
+        lib.shrec_extract_file.restype = ctypes.c_int
+        lib.shrec_extract_file.argtypes = [
+            ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, PROGRESS_FN, ctypes.c_void_p,
+            ctypes.POINTER(_RESULT_P),
+        ]
         lib.shrec_remesh.restype = ctypes.c_int
         lib.shrec_remesh.argtypes = [
             ctypes.POINTER(ctypes.c_float), ctypes.c_size_t,
@@ -203,6 +208,17 @@ class Library:
             _SIZE3(nx, ny, nz), _DOUBLE3(*spacing), _DOUBLE3(*origin),
             grad_p, grad_n, json.dumps(options or {}).encode(), callback, None,
             ctypes.byref(result),
+        )
+        return self._collect(status, result, raised)
+
+    def extract_file(self, path, gradient_path=None, options=None, progress=None):
+        """Extract from a NRRD file read by shrec itself (and its gradients
+        from a second NRRD file); positions in the file's space."""
+        callback, raised = self._progress(progress)
+        result = _RESULT_P()
+        status = self._lib.shrec_extract_file(
+            str(path).encode(), str(gradient_path).encode() if gradient_path else None,
+            json.dumps(options or {}).encode(), callback, None, ctypes.byref(result),
         )
         return self._collect(status, result, raised)
 

@@ -238,6 +238,49 @@ pub unsafe extern "C" fn shrec_extract(
     unsafe { run_into(out, progress, user_data, job) }
 }
 
+/// The path at `ptr` (NULL: none).
+///
+/// # Safety
+/// A non-null `ptr` must point to a NUL-terminated string.
+unsafe fn path_arg<'a>(
+    ptr: *const c_char,
+    what: &str,
+) -> Result<Option<&'a std::path::Path>, FfiError> {
+    if ptr.is_null() {
+        return Ok(None);
+    }
+    // SAFETY: the caller's contract: a NUL-terminated string.
+    let text = unsafe { CStr::from_ptr(ptr) }
+        .to_str()
+        .map_err(|e| FfiError::invalid(format!("{what} is not UTF-8: {e}")))?;
+    Ok(Some(std::path::Path::new(text)))
+}
+
+/// Extract the isosurface of a NRRD file. See `shrec.h`.
+///
+/// # Safety
+/// Strings as documented in `shrec.h`.
+#[no_mangle]
+pub unsafe extern "C" fn shrec_extract_file(
+    path: *const c_char,
+    gradient_path: *const c_char,
+    options_json: *const c_char,
+    progress: ProgressFn,
+    user_data: *mut c_void,
+    out: *mut *mut ShrecResult,
+) -> c_int {
+    let job = |sink: &mut dyn Progress| {
+        // SAFETY (all three): the caller's contract in shrec.h.
+        let path = unsafe { path_arg(path, "path")? }
+            .ok_or_else(|| FfiError::invalid("path is a null pointer"))?;
+        let gradient_path = unsafe { path_arg(gradient_path, "gradient path")? };
+        let options: ExtractOptions = parse(unsafe { options_text(options_json)? })?;
+        run::extract_file(path, gradient_path, &options, sink)
+    };
+    // SAFETY: the caller's contract in shrec.h.
+    unsafe { run_into(out, progress, user_data, job) }
+}
+
 /// Rebuild a borrowed triangle mesh with sharp features kept. See `shrec.h`.
 ///
 /// # Safety

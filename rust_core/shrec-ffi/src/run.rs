@@ -90,6 +90,47 @@ pub fn extract(
     run_relayed(move |p| job.run(p), progress)
 }
 
+/// Extract from a NRRD file read by shrec-io (any type, encoding, attached
+/// or detached header), with gradients from a second NRRD file when given.
+/// The isovalue defaults to the one the file records (`shrec gen` writes
+/// it), else the middle of the data range.
+pub fn extract_file(
+    path: &std::path::Path,
+    gradient_path: Option<&std::path::Path>,
+    options: &ExtractOptions,
+    progress: &mut dyn Progress,
+) -> Result<Output, FfiError> {
+    report(progress, START_STAGE, 0.0)?;
+    let file = shrec_io::nrrd::read_scalar_volume(path)
+        .map_err(|e| FfiError::error(format!("reading {}: {e}", path.display())))?;
+    let recorded = file
+        .key_values
+        .iter()
+        .find(|(k, _)| k == RECORDED_ISOVALUE_KEY)
+        .and_then(|(_, v)| v.trim().parse::<f64>().ok());
+    let gradients = match gradient_path {
+        Some(p) => {
+            let g = shrec_io::nrrd::read_gradient_volume(p)
+                .map_err(|e| FfiError::error(format!("reading {}: {e}", p.display())))?;
+            if g.grid.dims() != file.volume.grid().dims() {
+                return Err(FfiError::error(format!(
+                    "{} has {:?} vertices, the volume {:?}",
+                    p.display(),
+                    g.grid.dims(),
+                    file.volume.grid().dims()
+                )));
+            }
+            Some(g.gradients)
+        }
+        None => None,
+    };
+    let job = ExtractJob::from_owned(file.volume, gradients, options, recorded)?;
+    run_relayed(move |p| job.run(p), progress)
+}
+
+/// The NRRD key under which `shrec gen` records the isovalue.
+pub const RECORDED_ISOVALUE_KEY: &str = "shrec_isovalue";
+
 /// An extraction with everything it reads owned.
 struct ExtractJob {
     volume: Volume,
@@ -108,19 +149,48 @@ impl ExtractJob {
         gradients: Option<&[f32]>,
         options: &ExtractOptions,
     ) -> Result<Self, FfiError> {
-        let source = match (options.gradients, gradients) {
-            (GradientSource::Auto, Some(_)) => GradientSource::Input,
-            (GradientSource::Auto, None) => GradientSource::Reliable,
-            (GradientSource::Input, None) => {
+        let volume_data = volume.to_volume()?;
+        let gradients = match gradients {
+            Some(g)
+                if options.method.needs_gradients()
+                    && options.gradients != GradientSource::Reliable
+                    && options.gradients != GradientSource::Central =>
+            {
+                Some(to_gradients(volume_data.grid(), g)?)
+            }
+            Some(_) => None,
+            None if options.gradients == GradientSource::Input => {
                 return Err(FfiError::invalid(
                     "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
                 ))
             }
+            None => None,
+        };
+        Self::from_owned(volume_data, gradients, options, None)
+    }
+
+    /// The job for a volume and gradients already in the core's types;
+    /// `recorded` is an isovalue the volume's file names, used when the
+    /// options give none.
+    fn from_owned(
+        volume: Volume,
+        gradients: Option<Gradients>,
+        options: &ExtractOptions,
+        recorded: Option<f64>,
+    ) -> Result<Self, FfiError> {
+        let source = match (options.gradients, &gradients) {
+            (GradientSource::Auto, Some(_)) => GradientSource::Input,
+            (GradientSource::Auto, None) => GradientSource::Reliable,
+            (GradientSource::Input, None) if options.method.needs_gradients() => {
+                return Err(FfiError::invalid(
+                    "gradient source \"input\" needs gradients (3 f32 per grid vertex)",
+                ))
+            }
             (s, _) => s,
         };
-        let mut volume_data = volume.to_volume()?;
-        let mut grid = *volume_data.grid();
-        let (lo, hi) = volume_data.range()?;
+        let mut volume = volume;
+        let mut gradients = gradients;
+        let (lo, hi) = volume.range()?;
         let mut piece_core = None;
         if let Some(p) = &options.piece {
             if options.isovalue.is_none() {
@@ -128,21 +198,26 @@ impl ExtractJob {
                     "a piece needs an explicit isovalue: one piece's range is not the whole grid's",
                 ));
             }
-            let [nx, ny, nz] = volume.dims;
+            let local = *volume.grid();
+            let [nx, ny, nz] = local.dims();
             if p.first_layer + nz > p.whole_layers {
                 return Err(FfiError::invalid(format!(
                     "a piece of {nz} vertex layers from layer {} does not fit a grid of {} layers",
                     p.first_layer, p.whole_layers
                 )));
             }
-            let whole = shrec::Grid::new([nx, ny, p.whole_layers], volume.spacing, volume.origin)?;
-            volume_data = Volume::layers(whole, p.first_layer, volume_data.into_values())?;
+            let whole =
+                shrec::Grid::new([nx, ny, p.whole_layers], local.spacing(), local.origin())?;
+            volume = Volume::layers(whole, p.first_layer, volume.into_values())?;
+            gradients = gradients
+                .map(|g| g.into_layers(&whole, p.first_layer))
+                .transpose()?;
             piece_core = Some((p.core[0], p.core[1]));
-            grid = whole;
         }
         let mut params = core_params(&options.params)?;
         params.isovalue = options
             .isovalue
+            .or(recorded)
             .unwrap_or((f64::from(lo) + f64::from(hi)) / 2.0);
         params.method = options.method;
         params.inside = options.inside;
@@ -153,19 +228,12 @@ impl ExtractJob {
         if let Some(t) = options.singular_value_threshold {
             params.isovert.singular_value_threshold = t;
         }
-        let input_gradients = match (source, gradients) {
-            (GradientSource::Input, Some(g)) if options.method.needs_gradients() => {
-                let local = volume.grid()?;
-                let g = to_gradients(&local, g)?;
-                Some(match &options.piece {
-                    Some(p) => g.into_layers(&grid, p.first_layer)?,
-                    None => g,
-                })
-            }
+        let input_gradients = match source {
+            GradientSource::Input if params.method.needs_gradients() => gradients,
             _ => None,
         };
         Ok(Self {
-            volume: volume_data,
+            volume,
             piece_core,
             input_gradients,
             source,
