@@ -54,9 +54,9 @@ add_dependencies(shrec::ffi_shared shrec_rust)
 
 # The VTK filter and ParaView plugin, against ParaView's own VTK.
 option(SHREC_BUILD_VTK "Build the VTK filter and the ParaView plugin (needs paraview-dev)" ON)
-option(SHREC_REQUIRE_PARAVIEW "Fail when ParaView is not found, rather than skip the VTK filter" OFF)
+option(SHREC_REQUIRE_HOSTS "Fail when ParaView or Blender is not found, rather than skip their parts" OFF)
 if (SHREC_BUILD_VTK)
-  if (SHREC_REQUIRE_PARAVIEW)
+  if (SHREC_REQUIRE_HOSTS)
     find_package(ParaView 5.11 REQUIRED)
   else ()
     find_package(ParaView 5.11 QUIET)
@@ -68,5 +68,15 @@ if (SHREC_BUILD_VTK)
     set(SHREC_BUILD_VTK OFF)
   endif ()
 endif ()
+
+# The Blender add-on's zip (Blender itself is needed only by its test).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_subdirectory(blender_addon)
+if (SHREC_REQUIRE_HOSTS)
+  find_program(SHREC_BLENDER_FOUND blender REQUIRED)
+else ()
+  find_program(SHREC_BLENDER_FOUND blender)
+endif ()
+option(SHREC_TEST_BLENDER "Run the Blender add-on's test" ON)
 
 add_subdirectory(tests)

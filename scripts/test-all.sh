@@ -25,7 +25,9 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     libnetcdf-dev libgdal-dev libx11-dev libeigen3-dev mpi-default-dev libglew-dev libgl-dev \
     libpython3-dev libexpat1-dev liblzma-dev liblz4-dev libdouble-conversion-dev libjpeg-dev \
     libtiff-dev libfreetype-dev zlib1g-dev >/dev/null
-  export SHREC_REQUIRE_PARAVIEW=1
+  # Blender 3.4 and pyopenvdb inside it, for the add-on's test.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends blender python3-openvdb >/dev/null
+  export SHREC_REQUIRE_HOSTS=1
   export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
 fi
 if [ -f /usr/share/doc/libcgal-dev/data.tar.gz ]; then
@@ -43,10 +45,10 @@ status=${PIPESTATUS[0]}
 [ "$status" = 0 ] || exit "$status"
 # One line over all test binaries, in the plain form CI reads.
 awk '/^test result:/ { p += $4; f += $6; i += $8 } END { printf "cargo total: %d passed, %d failed, %d skipped\n", p, f, i }' target/cargo-test.log
-echo "== ctest (C ABI from C, C++ and Python; VTK filter and ParaView plugin)"
+echo "== ctest (C ABI from C, C++ and Python; VTK filter, ParaView plugin, Blender add-on)"
 build=target/cmake-build
 if ! { cmake -S . -B "$build" -DPython3_EXECUTABLE=/usr/bin/python3 \
-  -DSHREC_REQUIRE_PARAVIEW="${SHREC_REQUIRE_PARAVIEW:-0}" &&
+  -DSHREC_REQUIRE_HOSTS="${SHREC_REQUIRE_HOSTS:-0}" &&
   cmake --build "$build" -j "$(nproc)"; } >target/cmake-build.log 2>&1; then
   tail -60 target/cmake-build.log
   echo "cmake build failed (whole log: target/cmake-build.log)"
