@@ -26,7 +26,7 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     libpython3-dev libexpat1-dev liblzma-dev liblz4-dev libdouble-conversion-dev libjpeg-dev \
     libtiff-dev libfreetype-dev zlib1g-dev >/dev/null
   # Blender 3.4 and pyopenvdb inside it, for the add-on's test.
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends blender python3-openvdb >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends blender python3-openvdb xdotool >/dev/null
   export SHREC_REQUIRE_HOSTS=1
   export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
 fi

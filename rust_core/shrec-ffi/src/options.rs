@@ -42,6 +42,9 @@ pub struct ExtractOptions {
     /// The volume is one z slab of a larger grid, and only the triangles its
     /// core layers own are wanted ([`shrec::extract_piece`]).
     pub piece: Option<PieceOptions>,
+    /// Threads for this run's parallel stages (default: the process's pool,
+    /// one per core).
+    pub threads: Option<usize>,
     /// For tests of the boundary: panic when the core reports this stage.
     pub debug_panic_at_stage: Option<String>,
 }
@@ -73,6 +76,8 @@ pub struct RemeshOptions {
     /// extraction reads).
     pub band_cubes: Option<f64>,
     pub params: Value,
+    /// As [`ExtractOptions::threads`].
+    pub threads: Option<usize>,
     pub debug_panic_at_stage: Option<String>,
 }
 

@@ -87,7 +87,7 @@ pub fn extract(
     // The host may cancel before the buffers are read, too.
     report(progress, START_STAGE, 0.0)?;
     let job = ExtractJob::new(volume, gradients, options)?;
-    run_relayed(move |p| job.run(p), progress)
+    run_relayed(move |p| job.run(p), options.threads, progress)
 }
 
 /// Extract from a NRRD file read by shrec-io (any type, encoding, attached
@@ -125,7 +125,7 @@ pub fn extract_file(
         None => None,
     };
     let job = ExtractJob::from_owned(file.volume, gradients, options, recorded)?;
-    run_relayed(move |p| job.run(p), progress)
+    run_relayed(move |p| job.run(p), options.threads, progress)
 }
 
 /// The NRRD key under which `shrec gen` records the isovalue.
@@ -334,6 +334,7 @@ pub fn remesh(
             };
             remeshed(shrec_remesh::remesh(&mesh, &params, &mut progress)?)
         },
+        options.threads,
         progress,
     )
 }

@@ -44,11 +44,25 @@ impl Progress for Relay {
     }
 }
 
-/// Run `job` on a worker thread and relay its progress to `progress` here.
+/// Run `job` on a worker thread and relay its progress to `progress` here;
+/// with `threads`, the job's parallel stages use a pool of that many threads
+/// of their own instead of the process's (a host with a UI leaves a core to
+/// it). The output does not depend on the number of threads.
 pub fn run_relayed<T: Send + 'static>(
     job: impl FnOnce(&mut dyn Progress) -> Result<T, FfiError> + Send + 'static,
+    threads: Option<usize>,
     progress: &mut dyn Progress,
 ) -> Result<T, FfiError> {
+    let pool = match threads {
+        Some(0) => return Err(FfiError::invalid("threads must be at least 1")),
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| FfiError::error(format!("could not start {n} threads: {e}")))?,
+        ),
+        None => None,
+    };
     let shared = Arc::new(Shared::default());
     let (tx, rx) = sync_channel(1);
     let mut relay = Relay(Arc::clone(&shared));
@@ -56,7 +70,10 @@ pub fn run_relayed<T: Send + 'static>(
         .name("shrec-run".into())
         .stack_size(WORKER_STACK)
         .spawn(move || {
-            let r = guarded(|| job(&mut relay));
+            let r = match pool {
+                Some(pool) => pool.install(|| guarded(|| job(&mut relay))),
+                None => guarded(|| job(&mut relay)),
+            };
             // The host may have cancelled and gone: nobody to tell then.
             let _ = tx.send(r);
         })
@@ -116,6 +133,7 @@ mod tests {
                 p.report("b", 1.0);
                 Ok(7)
             },
+            None,
             &mut sink,
         );
         assert_eq!(r.unwrap(), 7);
@@ -150,6 +168,7 @@ mod tests {
                 p.report("never seen", 1.0);
                 Ok(())
             },
+            Some(1),
             &mut sink,
         );
         assert_eq!(r.unwrap_err().status, Status::Cancelled);
@@ -162,7 +181,7 @@ mod tests {
 
     #[test]
     fn a_worker_panic_is_an_error() {
-        let r: Result<(), _> = run_relayed(|_| panic!("boom"), &mut shrec::NoProgress);
+        let r: Result<(), _> = run_relayed(|_| panic!("boom"), None, &mut shrec::NoProgress);
         let e = r.unwrap_err();
         assert_eq!(e.status, Status::Panic);
         assert!(e.message.ends_with("boom"));
