@@ -149,22 +149,26 @@ impl ExtractJob {
         gradients: Option<&[f32]>,
         options: &ExtractOptions,
     ) -> Result<Self, FfiError> {
+        // The gradient source is checked before the volume is read: a run
+        // that cannot go on says so at once.
+        if options.gradients == GradientSource::Input
+            && gradients.is_none()
+            && options.method.needs_gradients()
+        {
+            return Err(FfiError::invalid(
+                "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
+            ));
+        }
         let volume_data = volume.to_volume()?;
+        let computed = matches!(
+            options.gradients,
+            GradientSource::Reliable | GradientSource::Central
+        );
         let gradients = match gradients {
-            Some(g)
-                if options.method.needs_gradients()
-                    && options.gradients != GradientSource::Reliable
-                    && options.gradients != GradientSource::Central =>
-            {
+            Some(g) if options.method.needs_gradients() && !computed => {
                 Some(to_gradients(volume_data.grid(), g)?)
             }
-            Some(_) => None,
-            None if options.gradients == GradientSource::Input => {
-                return Err(FfiError::invalid(
-                    "gradient source \"input\" needs a gradient array (3 f32 per grid vertex)",
-                ))
-            }
-            None => None,
+            _ => None,
         };
         Self::from_owned(volume_data, gradients, options, None)
     }
