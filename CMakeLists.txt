@@ -69,6 +69,20 @@ if (SHREC_BUILD_VTK)
   endif ()
 endif ()
 
+# The MeshLab plugin, against Debian's MeshLab 2020.09 source headers.
+set(SHREC_MESHLAB_SOURCE "${CMAKE_CURRENT_SOURCE_DIR}/target/meshlab-src" CACHE PATH
+    "MeshLab 2020.09 source package (scripts/meshlab-source.sh)")
+if (EXISTS "${SHREC_MESHLAB_SOURCE}/src/common/interfaces.h"
+    AND EXISTS /usr/lib/x86_64-linux-gnu/meshlab/libmeshlab-common.so)
+  add_subdirectory(meshlab_plugin)
+  set(SHREC_BUILD_MESHLAB ON)
+elseif (SHREC_REQUIRE_HOSTS)
+  message(FATAL_ERROR "MeshLab's source (${SHREC_MESHLAB_SOURCE}) or libmeshlab-common.so is missing")
+else ()
+  message(WARNING "MeshLab's source or library is missing: the MeshLab plugin is not built")
+  set(SHREC_BUILD_MESHLAB OFF)
+endif ()
+
 # The Blender add-on's zip (Blender itself is needed only by its test).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_subdirectory(blender_addon)

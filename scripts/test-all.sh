@@ -27,6 +27,9 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     libtiff-dev libfreetype-dev zlib1g-dev >/dev/null
   # Blender 3.4 and pyopenvdb inside it, for the add-on's test.
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends blender python3-openvdb xdotool >/dev/null
+  # MeshLab 2020.09, and its source package for the plugin's headers.
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends meshlab dpkg-dev >/dev/null
+  bash scripts/meshlab-source.sh target/meshlab-src
   export SHREC_REQUIRE_HOSTS=1
   export SHREC_REQUIRE_CT=1 SHREC_REQUIRE_CGAL=1
 fi
