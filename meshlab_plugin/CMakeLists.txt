@@ -37,6 +37,9 @@ add_custom_command(TARGET filter_shrec POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E create_symlink
           /usr/lib/x86_64-linux-gnu/meshlab/plugins/libfilter_meshing.so
           "${plugins}/libfilter_meshing.so"
+  COMMAND ${CMAKE_COMMAND} -E create_symlink
+          /usr/lib/x86_64-linux-gnu/meshlab/plugins/libfilter_sampling.so
+          "${plugins}/libfilter_sampling.so"
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:filter_shrec> "${plugins}/"
   COMMENT "MeshLab test prefix in ${prefix}")
 set(SHREC_MESHLAB_PREFIX "${prefix}" PARENT_SCOPE)
