@@ -4,15 +4,11 @@ inputs, against the command line on the same inputs."""
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "ffi"))
-from nrrd_min import read_ply  # noqa: E402
 
 DATA = Path(os.environ["SHREC_FFI_DATA"])
 PREFIX = Path(os.environ["SHREC_MESHLAB_PREFIX"])

@@ -6,7 +6,6 @@ import json
 import os
 from pathlib import Path
 
-import pytest
 from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkIOImage import vtkNrrdReader
 

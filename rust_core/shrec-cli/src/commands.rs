@@ -23,7 +23,7 @@ use std::time::Instant;
 pub type CmdResult = Result<(), String>;
 
 /// The NRRD key under which `shrec gen` records the isovalue.
-pub const ISOVALUE_KEY: &str = "shrec_isovalue";
+pub const ISOVALUE_KEY: &str = shrec_io::nrrd::RECORDED_ISOVALUE_KEY;
 const FAMILY_KEY: &str = "shrec_family";
 
 #[derive(Debug, Args)]

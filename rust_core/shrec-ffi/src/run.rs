@@ -106,7 +106,7 @@ pub fn extract_file(
     let recorded = file
         .key_values
         .iter()
-        .find(|(k, _)| k == RECORDED_ISOVALUE_KEY)
+        .find(|(k, _)| k == shrec_io::nrrd::RECORDED_ISOVALUE_KEY)
         .and_then(|(_, v)| v.trim().parse::<f64>().ok());
     let gradients = match gradient_path {
         Some(p) => {
@@ -127,9 +127,6 @@ pub fn extract_file(
     let job = ExtractJob::from_owned(file.volume, gradients, options, recorded)?;
     run_relayed(move |p| job.run(p), options.threads, progress)
 }
-
-/// The NRRD key under which `shrec gen` records the isovalue.
-pub const RECORDED_ISOVALUE_KEY: &str = "shrec_isovalue";
 
 /// An extraction with everything it reads owned.
 struct ExtractJob {

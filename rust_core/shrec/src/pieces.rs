@@ -84,16 +84,18 @@ pub fn extract_piece(
         });
     }
     let first = window.layer_range().start;
-    let computed = |f: &dyn Fn(&Volume) -> Gradients| -> Result<(Volume, Gradients)> {
-        // Gradients from scalars are computed on the window as a grid of
-        // its own, then placed back at its layers, as blocked extraction
-        // does: the ghost layers absorb the difference at the cut ends.
-        let layers = window.layer_range().len();
-        let local = Grid::new([nx, ny, layers], grid.spacing(), grid.origin())?;
-        let local = Volume::new(local, window.values().to_vec())?;
-        let g = f(&local).into_layers(&grid, first)?;
-        Ok((Volume::layers(grid, first, local.into_values())?, g))
-    };
+    let layers = window.layer_range().len();
+    // Gradients from scalars are computed on the window as a grid of its
+    // own, then placed back at its layers, as blocked extraction does: the
+    // ghost layers absorb the difference at the cut ends. The samples move
+    // between the two views of the window; nothing is copied.
+    let computed =
+        |window: Volume, f: &dyn Fn(&Volume) -> Gradients| -> Result<(Volume, Gradients)> {
+            let local = Grid::new([nx, ny, layers], grid.spacing(), grid.origin())?;
+            let local = Volume::new(local, window.into_values())?;
+            let g = f(&local).into_layers(&grid, first)?;
+            Ok((Volume::layers(grid, first, local.into_values())?, g))
+        };
     let k = params.isovert.neighbourhood;
     let (window, gradients) = match gradients {
         PieceGradients::None => (window, None),
@@ -103,12 +105,13 @@ pub fn extract_piece(
             (window, Some(g))
         }
         PieceGradients::Reliable(r) => {
-            let (w, g) =
-                computed(&|v| reliable_gradients_for_extraction(v, &r, params.isovalue, k))?;
+            let (w, g) = computed(window, &|v| {
+                reliable_gradients_for_extraction(v, &r, params.isovalue, k)
+            })?;
             (w, Some(g))
         }
         PieceGradients::Central => {
-            let (w, g) = computed(&|v| central_differences(v))?;
+            let (w, g) = computed(window, &|v| central_differences(v))?;
             (w, Some(g))
         }
     };

@@ -193,6 +193,10 @@ impl fmt::Display for Encoding {
     }
 }
 
+/// The `key:=value` key under which `shrec gen` records the isovalue of a
+/// volume, and which `shrec extract` and the C ABI use when none is given.
+pub const RECORDED_ISOVALUE_KEY: &str = "shrec_isovalue";
+
 /// Samples of any supported type, x fastest, for writing files of that type.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ScalarData {
