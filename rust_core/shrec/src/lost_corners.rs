@@ -15,8 +15,10 @@
 //!
 //! Those vertices are the corner: they are mapped to it as if merged, and
 //! the quadrilaterals are collapsed and triangulated again. Kept only when
-//! the corner has triangles again and every edge of the mesh still has
-//! exactly one triangle each way; otherwise the nearest of them alone is
+//! the corner has triangles again, every edge of the mesh still has
+//! exactly one triangle each way and no vertex gains a second fan (where
+//! the wedge's sides are thinner than a cube, the corner can join two
+//! sheets that touch only there); otherwise the nearest of them alone is
 //! tried, then the nearest vertex the cubes around were merged into (on
 //! 1, 1, 2.5 grids all of them can belong to the chains leading to the
 //! corner), then nothing.
@@ -26,6 +28,7 @@ use crate::dual::{triangulate, DualVertices};
 use crate::features::{IsoVertex, MergeMap, Selection};
 use crate::grid::Grid;
 use crate::mesh::FeatureKind;
+use crate::pockets::singular_vertices;
 use crate::scan::CubeScan;
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
@@ -145,6 +148,7 @@ pub fn reattach_lost_corners(
     // reattachment changed the triangles.
     let used_by = |tris: &[[u32; 3]]| -> HashSet<u32> { tris.iter().flatten().copied().collect() };
     let mut used_cache: Option<HashSet<u32>> = None;
+    let mut singular = singular_vertices(triangles).len();
     for &s in &selection.order {
         let s = s as usize;
         if isov[s].kind != FeatureKind::Corner {
@@ -179,7 +183,12 @@ pub fn reattach_lost_corners(
             let mut new_tris = collapse_quads(quads, &new_map, positions, reverse);
             let fins = remove_opposite_pairs(&mut new_tris) / 2;
             let attached = new_tris.iter().any(|t| t.contains(&rep));
-            if attached && edges_manifold(&new_tris) {
+            if !(attached && edges_manifold(&new_tris)) {
+                continue;
+            }
+            let new_singular = singular_vertices(&new_tris).len();
+            if new_singular <= singular {
+                singular = new_singular;
                 vertex_map.copy_from_slice(&new_map);
                 let corners = current.as_ref().map_or(0, |r| r.corners) + 1;
                 current = Some(Reattached {

@@ -18,7 +18,9 @@
 //! the midpoint), and no remaining triangle around it turns by more than
 //! [`NeedleParams::max_normal_change_deg`] or ends up with a smaller
 //! smallest angle than the needle had. Triangles are visited in index
-//! order, so the result does not depend on the number of threads.
+//! order, so the result does not depend on the number of threads. Where the
+//! link condition keeps two coincident vertices apart, the smooth one moves
+//! off the other instead ([`separate_coincident`]).
 
 use crate::mesh::FeatureKind;
 use crate::vec3::{dot, sub, triangle_normal, V3 as V};
@@ -159,7 +161,104 @@ pub fn collapse_needles(
         i += 1;
         alive[i - 1]
     });
-    collapsed
+    collapsed + separate_coincident(triangles, positions, kinds, cos_turn)
+}
+
+/// Moves each smooth vertex that lies exactly on a neighbour, where the
+/// link condition kept the collapse from joining them, to the centroid of
+/// its neighbours, or half way there: the two triangles on their edge had
+/// no area. (The pinch repair puts an unmerged vertex back at its own
+/// location, which can be the very point of the feature vertex it was
+/// merged into.) A move is kept only when every triangle around the vertex
+/// keeps an area and turns by less than the needle collapse allows.
+/// Returns how many vertices moved.
+fn separate_coincident(
+    triangles: &[[u32; 3]],
+    positions: &mut [V],
+    kinds: &[FeatureKind],
+    cos_turn: f64,
+) -> usize {
+    let smooth = |x: u32| {
+        kinds
+            .get(x as usize)
+            .is_none_or(|k| *k == FeatureKind::Smooth)
+    };
+    let mut movable: BTreeSet<u32> = BTreeSet::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if positions[a as usize] == positions[b as usize] {
+                movable.extend([a, b].into_iter().filter(|&x| smooth(x)));
+            }
+        }
+    }
+    if movable.is_empty() {
+        return 0;
+    }
+    let mut around: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
+    for (i, t) in triangles.iter().enumerate() {
+        for &x in t {
+            if movable.contains(&x) {
+                around.entry(x).or_default().push(i);
+            }
+        }
+    }
+    let mut moved = 0;
+    for (&x, fan) in &around {
+        let here = positions[x as usize];
+        let still_coincident = fan.iter().any(|&t| {
+            triangles[t]
+                .iter()
+                .any(|&y| y != x && positions[y as usize] == here)
+        });
+        if !still_coincident {
+            continue;
+        }
+        let link: BTreeSet<u32> = fan
+            .iter()
+            .flat_map(|&t| triangles[t])
+            .filter(|&y| y != x)
+            .collect();
+        let mut centroid = [0.0; 3];
+        for &y in &link {
+            let p = positions[y as usize];
+            (0..3).for_each(|a| centroid[a] += p[a] / link.len() as f64);
+        }
+        for share in [1.0, 0.5, 0.25] {
+            let target: V = std::array::from_fn(|a| here[a] + share * (centroid[a] - here[a]));
+            let fits = fan.iter().all(|&t| {
+                let tri = triangles[t];
+                let at = |y: u32| {
+                    if y == x {
+                        target
+                    } else {
+                        positions[y as usize]
+                    }
+                };
+                let n1 = triangle_normal(at(tri[0]), at(tri[1]), at(tri[2]));
+                let l1 = dot(n1, n1).sqrt();
+                let p = tri.map(|y| positions[y as usize]);
+                let n0 = triangle_normal(p[0], p[1], p[2]);
+                let l0 = dot(n0, n0).sqrt();
+                let q = tri.map(at);
+                let longest = (0..3)
+                    .map(|k| {
+                        let e = sub(q[(k + 1) % 3], q[k]);
+                        dot(e, e)
+                    })
+                    .fold(0.0, f64::max);
+                // Twice the area against the degenerate-triangle bound of the
+                // validity metrics (area under 1e-12 of the longest side squared).
+                l1 > 2e-12 * longest && (l0 == 0.0 || dot(n0, n1) >= cos_turn * l0 * l1)
+            });
+            if fits {
+                positions[x as usize] = target;
+                moved += 1;
+                break;
+            }
+        }
+    }
+    moved
 }
 
 /// Collapse edge (u, v) into u when the rules of the module documentation

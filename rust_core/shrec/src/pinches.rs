@@ -277,7 +277,82 @@ pub(crate) fn heal_pinches_from(
             break;
         }
     }
+    if !(edges.is_empty() && vertices.is_empty()) {
+        changed += unmerge_around(
+            quads, vertex_map, positions, triangles, reverse, &edges, &vertices,
+        );
+    }
     changed
+}
+
+/// The last resort where the passes leave pinches (where every small
+/// change makes a pinch beside the one it removes, as on walls thinner
+/// than a cube): every member of the output vertices within a reach of the
+/// remaining pinches is unmerged, and the reach doubles until no pinch is
+/// left. With nothing merged the surface is the one Manifold Dual Marching
+/// Cubes makes (section 10), which has no pinch; a pinch that remains with
+/// nothing merged in its component is left as it is.
+/// Returns how many dual vertices changed their target.
+fn unmerge_around(
+    quads: &[[u32; 4]],
+    vertex_map: &mut [u32],
+    positions: &[[f64; 3]],
+    triangles: &mut Vec<[u32; 3]>,
+    reverse: bool,
+    edges: &[(u32, u32)],
+    vertices: &[u32],
+) -> usize {
+    let mut site: Vec<u32> = edges
+        .iter()
+        .flat_map(|&(a, b)| [a, b])
+        .chain(vertices.iter().copied())
+        .collect();
+    let mut changed = 0;
+    let mut reach = 1;
+    loop {
+        // The region grows ring by ring; once a ring adds nothing it holds
+        // the whole of the sites' components.
+        let mut region: HashSet<u32> = site.iter().copied().collect();
+        let mut saturated = false;
+        for _ in 0..reach {
+            let ring: Vec<u32> = triangles
+                .iter()
+                .filter(|t| t.iter().any(|v| region.contains(v)))
+                .flatten()
+                .copied()
+                .filter(|v| !region.contains(v))
+                .collect();
+            if ring.is_empty() {
+                saturated = true;
+                break;
+            }
+            region.extend(ring);
+        }
+        let mut moved = 0;
+        for (v, m) in vertex_map.iter_mut().enumerate() {
+            if *m != v as u32 && region.contains(m) {
+                *m = v as u32;
+                moved += 1;
+            }
+        }
+        changed += moved;
+        if moved > 0 {
+            let mut t = collapse_quads(quads, vertex_map, positions, reverse);
+            remove_opposite_pairs(&mut t);
+            remove_pockets(&mut t, positions);
+            *triangles = t;
+        }
+        let (e, v) = pinches(triangles);
+        let merged = vertex_map.iter().enumerate().any(|(v, &m)| m != v as u32);
+        // Each round either unmerges something or widens the reach until
+        // the region stops growing, so the loop ends; a pinch left with
+        // nothing merged in its component is not one unmerging can undo.
+        if (e.is_empty() && v.is_empty()) || !merged || (moved == 0 && saturated) {
+            return changed;
+        }
+        site = e.iter().flat_map(|&(a, b)| [a, b]).chain(v).collect();
+        reach *= 2;
+    }
 }
 
 /// Changes of the collapse map to try at pinched edge (a, b), each a list of
