@@ -214,7 +214,7 @@ fn bad_requests_fail_with_their_message() {
     assert!(matches!(e, Error::MemoryBudget { .. }), "{e}");
     assert!(
         e.to_string()
-            .contains("a memory budget of 0 MiB is too small"),
+            .contains("a memory budget of 64 KiB is too small"),
         "{e}"
     );
 

@@ -152,7 +152,9 @@ pub fn to_gradients(grid: &Grid, xyz: &[f32]) -> Result<Gradients, FfiError> {
                 *g = [v[0], v[1], v[2]];
             }
         });
-    Ok(Gradients::new(grid, values)?)
+    let gradients = Gradients::new(grid, values)?;
+    gradients.check_usable()?;
+    Ok(gradients)
 }
 
 /// A triangle mesh from flat arrays: three coordinates per vertex and three

@@ -31,7 +31,7 @@ pub enum Error {
     NotDual { method: &'static str },
     #[error("reading the volume: {message}")]
     Source { message: String },
-    #[error("a memory budget of {} MiB is too small: the thinnest block and the mesh need about {} MiB", budget >> 20, needed >> 20)]
+    #[error("a memory budget of {} is too small: the thinnest block and the mesh need about {}", Size(*budget), Size(*needed))]
     MemoryBudget { budget: usize, needed: usize },
     #[error("blocks disagree at cube layer {layer} with a halo of {halo} layers: the volume needs a wider halo")]
     BlockSeam { layer: usize, halo: usize },
@@ -56,6 +56,8 @@ pub enum Error {
     UnsupportedNeighbourhood { k: usize },
     #[error("method {method} needs gradients: give a gradient volume on the same grid")]
     MissingGradients { method: &'static str },
+    #[error("every gradient vector is zero or not finite, so none gives a direction: give the gradients of these scalars, or have them computed from the scalars (reliable or central)")]
+    NoUsableGradients,
     #[error(
         "method {method} has no selection or merging stages to trace; use shrec or mergesharp"
     )]
@@ -73,3 +75,18 @@ pub enum Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A byte count in the unit a person reads at a glance: whole MiB from 1 MiB
+/// on (as `--max-memory` is usually given), KiB or bytes below, where whole
+/// MiB would print a budget of 0.
+struct Size(usize);
+
+impl std::fmt::Display for Size {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            b if b >= 1 << 20 => write!(f, "{} MiB", b >> 20),
+            b if b >= 1 << 10 => write!(f, "{} KiB", b >> 10),
+            b => write!(f, "{b} bytes"),
+        }
+    }
+}

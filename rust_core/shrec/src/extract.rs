@@ -274,7 +274,11 @@ pub fn extract_traced(
 ///
 /// Fails with a message naming the problem on non-finite scalars, an isovalue
 /// outside the data range, an empty surface, a gradient array of the wrong
-/// size, or when `progress` asks to stop.
+/// size, or when `progress` asks to stop. Gradients may be missing at any
+/// vertex, all of them included (reliable gradients of a small solid that
+/// is all edges are): the vertex locations then fall back to the cube's
+/// edge points. Gradients a user gives are checked with
+/// [`Gradients::check_usable`] where they enter.
 pub fn extract(
     volume: &Volume,
     gradients: Option<&Gradients>,

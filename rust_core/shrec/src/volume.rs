@@ -450,6 +450,24 @@ impl Gradients {
         Self::present(self.raw_at(v - first, [c[0], c[1], z]))
     }
 
+    /// Refuses gradients a user gave when not one stored vector is present
+    /// (see [`Self::get`]): a gradient volume of zero vectors is more likely
+    /// the wrong file or array than a field without direction. Computed
+    /// gradients are not checked: reliable ones can rightly be all missing
+    /// on a small solid that is nothing but edges. Stops at the first
+    /// present vector, so it costs nothing on real gradients.
+    pub fn check_usable(&self) -> Result<()> {
+        let values = match &self.storage {
+            Storage::Dense(v) => v,
+            Storage::Banded { values, .. } => values,
+        };
+        if values.iter().any(|&g| Self::present(g).is_some()) {
+            Ok(())
+        } else {
+            Err(Error::NoUsableGradients)
+        }
+    }
+
     #[inline]
     fn present(g: [f32; 3]) -> Option<[f32; 3]> {
         let m2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
