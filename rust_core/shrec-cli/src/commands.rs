@@ -315,15 +315,17 @@ pub struct ExtractArgs {
 pub fn parse_bytes(s: &str) -> Result<usize, String> {
     let t = s.trim();
     let (num, mult) = match t.char_indices().last() {
-        Some((i, c)) if c.is_ascii_alphabetic() => {
-            let m: usize = match c.to_ascii_uppercase() {
-                'K' => 1 << 10,
-                'M' => 1 << 20,
-                'G' => 1 << 30,
-                _ => return Err(format!("\"{s}\": unknown size suffix {c} (use K, M or G)")),
-            };
-            (&t[..i], m)
-        }
+        Some((i, c)) if c.is_ascii_alphabetic() => match c.to_ascii_uppercase() {
+            'K' => (&t[..i], 1 << 10),
+            'M' => (&t[..i], 1 << 20),
+            'G' => (&t[..i], 1 << 30),
+            // "2T" is a number with a suffix we do not know; "lots" is no
+            // number at all, which the parse below says.
+            _ if t[..i].trim().parse::<f64>().is_ok() => {
+                return Err(format!("\"{s}\": unknown size suffix {c} (use K, M or G)"))
+            }
+            _ => (t, 1),
+        },
         _ => (t, 1),
     };
     let n: f64 = num
@@ -412,7 +414,26 @@ fn block_gradients<'a>(
     }
 }
 
-pub fn extract(a: ExtractArgs) -> CmdResult {
+pub fn extract(mut a: ExtractArgs) -> CmdResult {
+    if a.max_memory.is_none() && a.block_layers.is_none() && !is_inv3(&a.volume) {
+        // A volume the machine cannot hold whole goes block by block
+        // rather than to the OOM killer.
+        if let (Some(needed), Some(available)) = (
+            crate::memory::whole_extraction_bytes(&a.volume),
+            crate::memory::available_bytes()?,
+        ) {
+            if let Some(budget) = crate::memory::budget_when_short(needed, available) {
+                eprintln!(
+                    "note: extracting {} whole needs about {} MiB, more than the {} MiB available: extracting block by block within {} MiB (--max-memory sets the budget)",
+                    a.volume.display(),
+                    needed >> 20,
+                    available >> 20,
+                    budget >> 20
+                );
+                a.max_memory = Some(budget);
+            }
+        }
+    }
     if (a.max_memory.is_some() || a.block_layers.is_some()) && !is_inv3(&a.volume) {
         return extract_streamed(a);
     }
@@ -423,6 +444,11 @@ pub fn extract(a: ExtractArgs) -> CmdResult {
         Some(p) => {
             let g = read_gradient_volume(p).map_err(|e| format!("reading {}: {e}", p.display()))?;
             check_gradient_dims(p, g.grid.dims(), grid.dims())?;
+            if a.method.needs_gradients() {
+                g.gradients
+                    .check_usable()
+                    .map_err(|e| format!("gradient volume {}: {e}", p.display()))?;
+            }
             Some(g.gradients)
         }
         None if a.method.needs_gradients()

@@ -13,6 +13,7 @@ macro_rules! say {
 
 mod bench;
 mod commands;
+mod memory;
 mod plot;
 mod progress;
 mod remesh;
