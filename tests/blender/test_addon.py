@@ -146,6 +146,44 @@ except RuntimeError as e:
 check("holds 16000000 bytes after the header" in message and "need 216000000" in message,
       f"a raw file too small for its dimensions: {message!r}")
 
+# 5. The exact messages, as the status bar shows them.
+whole = (data / "flange-ct.nrrd").read_bytes()
+header_end = whole.index(b"\n\n") + 2
+message_of_truncated = (f"SHREC: reading {bad}: NRRD data: expected {len(whole) - header_end} "
+                        f"bytes of raw data, found {5000 - header_end}: the data are truncated")
+try:
+    bpy.ops.import_scene.shrec_scan(filepath=str(bad))
+    message = ""
+except RuntimeError as e:
+    message = str(e)
+check(message_of_truncated in message, f"truncated NRRD: {message!r}")
+# A mesh with vertices and no faces: nothing to remesh.
+me = bpy.data.meshes.new("points")
+me.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [], [])
+points = bpy.data.objects.new("points", me)
+bpy.context.collection.objects.link(points)
+bpy.context.view_layer.objects.active = points
+objects_before = len(bpy.data.objects)
+try:
+    r = bpy.ops.object.shrec_remesh(cubes=20)
+    message = ""
+except RuntimeError as e:
+    r, message = {"CANCELLED"}, str(e)
+check("SHREC: the input mesh has no triangles" in message,
+      f"a mesh without faces is refused: {message!r}")
+check(len(bpy.data.objects) == objects_before and not points.hide_get(),
+      "and nothing is added or hidden")
+# A NaN isovalue cannot be typed, but an isovalue outside the data is.
+try:
+    r = bpy.ops.import_scene.shrec_scan(
+        filepath=str(data / "flange-ct.nrrd"), use_default_isovalue=False, isovalue=1e9)
+    message = ""
+except RuntimeError as e:
+    message = str(e)
+lo, hi = int(ct.min()), int(ct.max())
+check(f"SHREC: isovalue 1000000000 is outside the data range [{lo}, {hi}]: the isosurface is empty"
+      in message, f"an isovalue outside the data: {message!r}")
+
 print(f"{len(failures)} failures")
 if failures:
     sys.exit(1)

@@ -44,13 +44,18 @@ add_test(NAME ffi_exports
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_exports.sh"
           $<TARGET_FILE:shrec_host_plugin> $<TARGET_FILE:shrec_host_plugin_exporting>)
 
-# Memory checks: the C++ and ctypes tests under valgrind's memcheck; a leak
+# Memory checks: the C, C++ and ctypes tests under valgrind's memcheck; a leak
 # or an invalid access whose stack passes through our code fails them.
 if(SHREC_VALGRIND)
   add_test(NAME ffi_cxx_memcheck
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh" "${SHREC_VALGRIND}"
             $<TARGET_FILE:shrec_test_cxx>
             "${data}/small.nrrd" "${data}/small-grad.nrrd" "${data}/small-cli.json")
+  # The C test, every error path of the C ABI among its checks, on a
+  # coarser CT.
+  add_test(NAME ffi_c_memcheck
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh" "${SHREC_VALGRIND}"
+            $<TARGET_FILE:shrec_test_c> "${data}/small-ct.nrrd" "${data}/small-ct-cli.json")
   # The whole ctypes suite under memcheck (about a minute).
   add_test(NAME ffi_python_memcheck
     COMMAND ${CMAKE_COMMAND} -E env SHREC_FFI_LIB=${SHREC_FFI_SHARED} SHREC_CLI=${SHREC_CLI} PYTHONDONTWRITEBYTECODE=1
@@ -58,7 +63,7 @@ if(SHREC_VALGRIND)
             bash "${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh" "${SHREC_VALGRIND}"
             ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
             "${CMAKE_CURRENT_SOURCE_DIR}/test_ctypes.py")
-  set_tests_properties(ffi_cxx_memcheck ffi_python_memcheck PROPERTIES TIMEOUT 900)
+  set_tests_properties(ffi_c_memcheck ffi_cxx_memcheck ffi_python_memcheck PROPERTIES TIMEOUT 900)
   add_executable(shrec_leak_control leak_control.c)
   target_link_libraries(shrec_leak_control PRIVATE shrec::ffi_shared)
   set_target_properties(shrec_leak_control PROPERTIES BUILD_RPATH "${SHREC_RUST_OUT}")
@@ -72,5 +77,5 @@ endif()
 
 set_tests_properties(ffi_c ffi_cxx ffi_python PROPERTIES FIXTURES_REQUIRED ffi_data)
 if(SHREC_VALGRIND)
-  set_tests_properties(ffi_cxx_memcheck ffi_python_memcheck PROPERTIES FIXTURES_REQUIRED ffi_data)
+  set_tests_properties(ffi_c_memcheck ffi_cxx_memcheck ffi_python_memcheck PROPERTIES FIXTURES_REQUIRED ffi_data)
 endif()

@@ -10,6 +10,9 @@ q() { "$cli" "$@" >/dev/null; }
 # 16-bit CT-like flange, gradients computed from the scalars (C test).
 q gen flange --seed 2 --ct -o "$d/flange-ct.nrrd"
 q extract "$d/flange-ct.nrrd" -o "$d/flange-ct-cli.ply" --stats-json "$d/flange-ct-cli.json"
+# A coarser one for the C test under valgrind.
+q gen flange --seed 6 --ct --spacing 2 2 2 -o "$d/small-ct.nrrd"
+q extract "$d/small-ct.nrrd" -o "$d/small-ct-cli.ply" --stats-json "$d/small-ct-cli.json"
 # TwoCubes with exact gradients (C++ test), and a small one for valgrind.
 q gen twocubes --seed 3 -o "$d/twocubes.nrrd" --grad-out "$d/twocubes-grad.nrrd"
 q extract "$d/twocubes.nrrd" --grad "$d/twocubes-grad.nrrd" -o "$d/twocubes-cli.ply" --stats-json "$d/twocubes-cli.json"

@@ -9,6 +9,8 @@
 #include "nrrd_min.h"
 
 #include <stdio.h>
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -147,6 +149,56 @@ int main(int argc, char **argv) {
     CHECK(st == SHREC_STATUS_ERROR &&
               !strcmp(shrec_last_error(), "spacing along y is 0; it must be a positive finite number"),
           "zero spacing: %d %s", st, shrec_last_error());
+  }
+  {
+    const double negative[3] = {-1, 1, 1};
+    st = shrec_extract(vol.data, n, type, dims, negative, origin, NULL, 0, NULL, NULL, NULL, &r);
+    CHECK(st == SHREC_STATUS_ERROR &&
+              !strcmp(shrec_last_error(), "spacing along x is -1; it must be a positive finite number"),
+          "negative spacing: %d %s", st, shrec_last_error());
+  }
+  {
+    /* dims whose product overflows: refused before anything is read. */
+    const size_t huge[3] = {(size_t)1 << 22, (size_t)1 << 22, (size_t)1 << 22};
+    st = shrec_extract(vol.data, n, type, huge, spacing, origin, NULL, 0, NULL, NULL, NULL, &r);
+    printf("overflowing dims: %s\n", shrec_last_error());
+    CHECK(st != SHREC_STATUS_OK && r == NULL &&
+              !strcmp(shrec_last_error(), "grid dimensions [4194304, 4194304, 4194304] overflow the "
+                                          "addressable number of vertices"),
+          "overflowing dims: %d %s", st, shrec_last_error());
+  }
+  st = shrec_extract(vol.data, n, 9, dims, spacing, origin, NULL, 0, NULL, NULL, NULL, &r);
+  CHECK(!strcmp(shrec_last_error(), "scalar type 9 is not one of 0 (u8), 1 (i16), 2 (u16), 3 (i32), "
+                                    "4 (f32), 5 (f64)"),
+        "bad type message: %s", shrec_last_error());
+  {
+    /* Gradients the caller gives that are all zero: the wrong array, refused. */
+    float *zeros = calloc(3 * n, sizeof *zeros);
+    CHECK(zeros != NULL, "allocating %zu gradients", 3 * n);
+    st = shrec_extract(vol.data, n, type, dims, spacing, origin, zeros, 3 * n, NULL, NULL, NULL,
+                       &r);
+    CHECK(st == SHREC_STATUS_ERROR && r == NULL &&
+              !strcmp(shrec_last_error(),
+                      "every gradient vector is zero or not finite, so none gives a direction: "
+                      "give the gradients of these scalars, or have them computed from the "
+                      "scalars (reliable or central)"),
+          "zero gradients: %d %s", st, shrec_last_error());
+    free(zeros);
+  }
+  {
+    /* The remesher: a mesh with no triangles, and one with a NaN. */
+    const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const float q[9] = {0, 0, 0, 1, NAN, 0, 0, 1, 0};
+    const uint32_t t[3] = {0, 1, 2};
+    st = shrec_remesh(p, 9, t, 0, NULL, NULL, NULL, &r);
+    CHECK(st != SHREC_STATUS_OK && r == NULL &&
+              !strcmp(shrec_last_error(), "the input mesh has no triangles"),
+          "remesh without triangles: %d %s", st, shrec_last_error());
+    st = shrec_remesh(q, 9, t, 3, NULL, NULL, NULL, &r);
+    CHECK(st != SHREC_STATUS_OK && r == NULL &&
+              !strcmp(shrec_last_error(),
+                      "vertex 1 of the input mesh has a non-finite coordinate NaN"),
+          "remesh with NaN: %d %s", st, shrec_last_error());
   }
   st = shrec_extract(vol.data, n, type, dims, spacing, origin, NULL, 0, "{\"isovalue\": 1e9}",
                      NULL, NULL, &r);

@@ -111,3 +111,44 @@ def test_a_missing_file_is_reported(tmp_path):
     log = meshlabserver(tmp_path, mlx, tmp_path / "none.ply")
     assert f'SHREC: the volume file "{tmp_path / "missing.nrrd"}" does not exist' in log, log
     assert "Problem with filter: Sharp Isosurface from Volume File (SHREC)" in log
+
+
+def volume_script(tmp_path, volume, default_isovalue=True, isovalue=0.0):
+    return script(tmp_path, "Sharp Isosurface from Volume File (SHREC)", f"""
+<Param type="RichOpenFile" value="{volume}" name="volumeFile" exts_cardinality="1" exts_val0="*.nrrd"/>
+<Param type="RichBool" value="{'true' if default_isovalue else 'false'}" name="defaultIsovalue"/>
+<Param type="RichFloat" value="{isovalue}" name="isovalue"/>
+<Param type="RichEnum" value="0" name="gradients" enum_cardinality="2" enum_val0="Reliable" enum_val1="Central differences"/>
+<Param type="RichEnum" value="0" name="neighbourhood" enum_cardinality="5" enum_val0="Automatic (7)" enum_val1="3" enum_val2="5" enum_val3="7" enum_val4="9"/>""")
+
+
+def test_bad_volumes_are_reported_with_the_readers_and_the_cores_message(tmp_path):
+    whole = (DATA / "flange-ct.nrrd").read_bytes()
+    header_end = whole.index(b"\n\n") + 2
+    cut = tmp_path / "cut.nrrd"
+    cut.write_bytes(whole[:5000])
+    log = meshlabserver(tmp_path, volume_script(tmp_path, cut), tmp_path / "none.ply")
+    assert (f"SHREC: reading {cut}: NRRD data: expected {len(whole) - header_end} bytes of raw "
+            f"data, found {5000 - header_end}: the data are truncated") in log, log
+    assert not (tmp_path / "none.ply").exists()
+
+    # The scan's samples are whole numbers, which the core prints without
+    # a fraction.
+    samples = np.frombuffer(whole[header_end:], "<f4").astype(int)
+    log = meshlabserver(tmp_path, volume_script(tmp_path, DATA / "flange-ct.nrrd", False, 1e9),
+                        tmp_path / "none.ply")
+    assert (f"SHREC: isovalue 1000000000 is outside the data range "
+            f"[{samples.min()}, {samples.max()}]: the isosurface is empty") in log, log
+
+
+def test_a_mesh_without_faces_is_not_remeshed(tmp_path):
+    points = tmp_path / "points.ply"
+    points.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                      "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n")
+    params = ('<Param type="RichEnum" value="0" name="resolution" enum_cardinality="2" '
+              'enum_val0="Cubes along the longest side" enum_val1="Voxel size"/>\n'
+              '<Param type="RichInt" value="20" name="cubes"/>\n'
+              '<Param type="RichAbsPerc" value="1" min="0" max="10" name="voxelSize"/>')
+    mlx = script(tmp_path, "Sharp Remesh (SHREC)", params)
+    log = meshlabserver(tmp_path, mlx, tmp_path / "none.ply", mesh=points)
+    assert "SHREC: the input mesh has no triangles" in log, log

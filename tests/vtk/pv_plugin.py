@@ -50,4 +50,27 @@ direct.SetIsoValue(isovalue_of(volume))
 direct.Update()
 check(direct.GetOutput().GetNumberOfCells() == expected,
       "shrec_vtk imported in pvpython gives the same triangles")
+
+# Bad input through the proxy: the core's message in ParaView's output
+# window (the Output Messages panel in the GUI), and an empty output.
+from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow  # noqa: E402
+
+window = vtkStringOutputWindow()
+vtkOutputWindow.SetInstance(window)
+f.Isovalue = 1e9
+f.UpdatePipeline()
+text = window.GetOutput()
+print(text)
+check(f"Sharp Isosurface: isovalue 1000000000 is outside the data range [{lo:g}, {hi:g}]: "
+      "the isosurface is empty" in text, "an isovalue above the range is reported with its range")
+check(servermanager.Fetch(f).GetNumberOfCells() == 0, "and the output is empty")
+f.Isovalue = isovalue_of(volume)
+f.GradientSource = "Input array"
+f.UpdatePipeline()
+text = window.GetOutput()
+check("Gradient source is the input array, but there is no 3-component point" in text,
+      "asking for an input gradient array that is not there is reported")
+f.GradientSource = "Reliable"
+f.UpdatePipeline()
+check(servermanager.Fetch(f).GetNumberOfCells() == expected, "a good request afterwards works")
 sys.exit(1 if failures else 0)

@@ -109,3 +109,88 @@ def test_progress_and_abort():
     f.AddObserver(vtkCommand.ProgressEvent, on_progress)
     f.Update()
     assert len(seen) >= 3 and f.GetOutput().GetNumberOfCells() == 0
+
+
+def image(values, name="density"):
+    """A vtkImageData of values[z, y, x] as a point array."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+
+    values = np.ascontiguousarray(values)
+    img = vtkImageData()
+    img.SetDimensions(values.shape[2], values.shape[1], values.shape[0])
+    comps = 1 if values.ndim == 3 else values.shape[3]
+    array = numpy_to_vtk(values.reshape(-1, comps) if comps > 1 else values.ravel(), deep=1)
+    array.SetName(name)
+    img.GetPointData().SetScalars(array)
+    return img
+
+
+def errors_of(f):
+    """Runs f; returns what it wrote to VTK's output window."""
+    from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
+
+    window = vtkStringOutputWindow()
+    vtkOutputWindow.SetInstance(window)
+    f.Modified()
+    f.Update()
+    return window.GetOutput()
+
+
+def ball(n=12):
+    import numpy as np
+
+    z, y, x = np.mgrid[0:n, 0:n, 0:n].astype(np.float32)
+    c = (n - 1) / 2
+    return np.sqrt((x - c) ** 2 + (y - c) ** 2 + (z - c) ** 2) - n / 4
+
+
+def test_bad_images_are_refused_with_their_message():
+    import numpy as np
+
+    f = vtkSharpIsosurface()
+    f.SetIsoValue(0.0)
+    # A constant volume: the isovalue at the constant has no surface.
+    f.SetInputData(image(np.full((8, 8, 8), 3.0, np.float32)))
+    f.SetIsoValue(3.0)
+    text = errors_of(f)
+    assert "Sharp Isosurface: the isosurface at isovalue 3 is empty (no active cube)" in text, text
+    assert f.GetOutput().GetNumberOfCells() == 0
+    # A NaN sample, named by its vertex.
+    v = ball()
+    v[4, 3, 2] = np.nan
+    f.SetInputData(image(v))
+    f.SetIsoValue(0.0)
+    text = errors_of(f)
+    assert ("Sharp Isosurface: scalar value at vertex (2, 3, 4) is NaN; "
+            "every scalar must be finite") in text, text
+    assert f.GetOutput().GetNumberOfCells() == 0
+    # A 3-component array given as the scalars.
+    f.SetInputData(image(np.zeros((8, 8, 8, 3), np.float32), "velocity"))
+    text = errors_of(f)
+    assert 'Array "velocity" has 3 components; Sharp Isosurface contours a scalar array.' in text, text
+    # No point data at all.
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+
+    empty = vtkImageData()
+    empty.SetDimensions(8, 8, 8)
+    f.SetInputData(empty)
+    text = errors_of(f)
+    assert ("No point scalars to contour: choose a point data array "
+            "(SetInputArrayToProcess(0, ...)).") in text, text
+    # A grid one sample thick.
+    f.SetInputData(image(ball()[:1]))
+    text = errors_of(f)
+    assert "Sharp Isosurface: grid has 1 vertices along z; at least 2 are needed" in text, text
+    # Zero spacing.
+    img = image(ball())
+    img.SetSpacing(1.0, 0.0, 1.0)
+    f.SetInputData(img)
+    text = errors_of(f)
+    assert ("Sharp Isosurface: spacing along y is 0; "
+            "it must be a positive finite number") in text, text
+    # And a good image afterwards gives its mesh.
+    f.SetInputData(image(ball()))
+    assert "ERROR" not in errors_of(f)
+    assert f.GetOutput().GetNumberOfCells() > 100
