@@ -424,11 +424,11 @@ pub fn extract(mut a: ExtractArgs) -> CmdResult {
         ) {
             if let Some(budget) = crate::memory::budget_when_short(needed, available) {
                 eprintln!(
-                    "note: extracting {} whole needs about {} MiB, more than the {} MiB available: extracting block by block within {} MiB (--max-memory sets the budget)",
+                    "note: extracting {} whole needs about {}, more than the {} available: extracting block by block within {} (--max-memory sets the budget)",
                     a.volume.display(),
-                    needed >> 20,
-                    available >> 20,
-                    budget >> 20
+                    shrec::ByteSize(needed),
+                    shrec::ByteSize(available),
+                    shrec::ByteSize(budget)
                 );
                 a.max_memory = Some(budget);
             }

@@ -31,7 +31,7 @@ pub enum Error {
     NotDual { method: &'static str },
     #[error("reading the volume: {message}")]
     Source { message: String },
-    #[error("a memory budget of {} is too small: the thinnest block and the mesh need about {}", Size(*budget), Size(*needed))]
+    #[error("a memory budget of {} is too small: the thinnest block and the mesh need about {}", ByteSize(*budget), ByteSize(*needed))]
     MemoryBudget { budget: usize, needed: usize },
     #[error("blocks disagree at cube layer {layer} with a halo of {halo} layers: the volume needs a wider halo")]
     BlockSeam { layer: usize, halo: usize },
@@ -78,10 +78,12 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 /// A byte count in the unit a person reads at a glance: whole MiB from 1 MiB
 /// on (as `--max-memory` is usually given), KiB or bytes below, where whole
-/// MiB would print a budget of 0.
-struct Size(usize);
+/// MiB would print a budget of 0. Shared by the memory messages of the core
+/// and its front ends, so one run never says the same size two ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ByteSize(pub usize);
 
-impl std::fmt::Display for Size {
+impl std::fmt::Display for ByteSize {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.0 {
             b if b >= 1 << 20 => write!(f, "{} MiB", b >> 20),

@@ -39,7 +39,7 @@ pub mod vec3;
 pub mod volume;
 
 pub use blocks::{extract_blocked, BlockGradients, BlockParams, LayerSource, VolumeLayers};
-pub use error::{Error, Result};
+pub use error::{ByteSize, Error, Result};
 pub use extract::{extract, extract_traced, Extraction, Method, Params, SharpTrace, Stats};
 pub use grid::Grid;
 pub use mesh::{FeatureKind, Mesh};
