@@ -28,8 +28,8 @@
 //! banded: u32, one bit per brick of 4^3 vertices (set: stored)
 //! ```
 //!
-//! Grids are tiny (at most 10^3 vertices) so that a run takes a
-//! millisecond or so; spacing and origin stay in a range where positions
+//! Grids are tiny (at most 10^3 vertices) so that a case takes tens of
+//! milliseconds at most under the fuzzer's instrumentation; spacing and origin stay in a range where positions
 //! fit in `f32`, so that every finite location gives a finite vertex.
 
 use std::sync::OnceLock;
